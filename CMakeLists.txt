@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled on purpose: Debian 12's PCLConfig pulls in VTK, whose config only finds
+# MPI::MPI_C when the C language is on.
+project(crowdbench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CROWDBENCH_BUILD_TESTS "Build the unit and scenario tests" ON)
+option(CROWDBENCH_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(mujoco REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PCL REQUIRED COMPONENTS common filters segmentation sample_consensus kdtree search)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Only the PCL modules the bench uses: PCL_LIBRARIES would drag VTK and Qt onto the link line.
+set(CROWDBENCH_PCL_LIBS pcl_common pcl_filters pcl_segmentation pcl_sample_consensus pcl_kdtree
+    pcl_search pcl_octree)
+
+include(cmake/CrowdBench.cmake)
+
+# Modules, in dependency order (each depends only on those above it).
+add_subdirectory(common)
+add_subdirectory(scenes)
+add_subdirectory(crowds)
+add_subdirectory(sim)
+add_subdirectory(render)
+add_subdirectory(perception)
+add_subdirectory(scoring)
+add_subdirectory(apps)
+
+if(CROWDBENCH_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+if(CROWDBENCH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

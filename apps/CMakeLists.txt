@@ -1,0 +1,16 @@
+# The default scenario is compiled in from configs/default.yaml (re-read when the file changes).
+set(default_yaml ${PROJECT_SOURCE_DIR}/configs/default.yaml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${default_yaml})
+file(READ ${default_yaml} CROWDBENCH_DEFAULT_SCENARIO_YAML)
+configure_file(default_scenario.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.inc @ONLY)
+
+crowdbench_add_library(apps
+  SOURCES scenario.cc runner.cc report.cc
+  PUBLIC_DEPS crowdbench::scoring crowdbench::perception crowdbench::render crowdbench::sim
+              crowdbench::crowds yaml-cpp nlohmann_json::nlohmann_json)
+target_include_directories(crowdbench_apps PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+add_executable(crowdbench main.cc)
+set_target_properties(crowdbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(crowdbench PRIVATE crowdbench::apps CLI11::CLI11)
+target_compile_options(crowdbench PRIVATE -Wall -Wextra)

@@ -1,0 +1,107 @@
+// crowdbench — the command line of the bench.
+//   crowdbench run [SCENARIO.yaml] [--out DIR] [--force] [--frames N] [--seed N] [--save-frames]
+//                  [--profile]
+//   crowdbench validate SCENARIO.yaml
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+#include "apps/report.h"
+#include "apps/runner.h"
+#include "apps/scenario.h"
+#include "common/error.h"
+#include "common/files.h"
+
+namespace cb = crowdbench;
+
+namespace {
+
+struct Loaded {
+  cb::apps::Scenario scenario;
+  std::string yaml;
+};
+
+Loaded Load(const std::string& path, std::optional<uint64_t> seed) {
+  Loaded l;
+  l.yaml = path.empty() ? cb::apps::DefaultScenarioYaml() : cb::ReadFile(path);
+  const std::string source = path.empty() ? "<built-in default>" : path;
+  l.scenario = cb::apps::ParseScenario(l.yaml, source);
+  if (seed) {
+    // Re-parse with the seed replaced, so everything derived from it follows.
+    YAML::Node root = YAML::Load(l.yaml);
+    root["seed"] = *seed;
+    YAML::Emitter e;
+    e << root;
+    l.yaml = std::string(e.c_str()) + "\n";
+    l.scenario = cb::apps::ParseScenario(l.yaml, source);
+  }
+  return l;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "CrowdBench: a test bench for people and crowd perception on simulated Kinect RGB-D "
+      "streams, scored against exact ground truth.",
+      "crowdbench"};
+  app.require_subcommand(1);
+
+  std::string scenario_path, out_dir;
+  bool force = false, save_frames = false, profile = false;
+  int frames = -1;
+  std::optional<uint64_t> seed;
+  CLI::App* run = app.add_subcommand("run", "Run a scenario (the built-in default without a file)");
+  run->add_option("scenario", scenario_path, "Scenario YAML (see docs/scenario.md)");
+  run->add_option("--out", out_dir, "Output folder (default: runs/<scenario name>)");
+  run->add_flag("--force", force, "Replace the results in an existing output folder");
+  run->add_option("--frames", frames, "Number of frames (overrides duration_s)")
+      ->check(CLI::Range(1, 1000000));
+  run->add_option("--seed", seed, "Scenario seed (overrides the file's)");
+  run->add_flag("--save-frames", save_frames, "Also write RGB, 16-bit depth and overlay PNGs");
+  run->add_flag("--profile", profile, "Print per-stage milliseconds per frame");
+
+  std::string validate_path;
+  CLI::App* validate = app.add_subcommand("validate", "Check a scenario file without running it");
+  validate->add_option("scenario", validate_path, "Scenario YAML")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*validate) {
+      const Loaded l = Load(validate_path, std::nullopt);
+      std::printf("%s: valid (%s, %zu agents, %d frames at %g Hz)\n", validate_path.c_str(),
+                  l.scenario.name.c_str(), l.scenario.world.agents.size(),
+                  l.scenario.frame_count(), l.scenario.frame_rate_hz);
+      return 0;
+    }
+    const Loaded l = Load(scenario_path, seed);
+    cb::apps::RunOptions options;
+    options.out_dir = out_dir.empty() ? "runs/" + l.scenario.name : out_dir;
+    options.force = force;
+    options.frames = frames;
+    options.save_frames = save_frames;
+    options.progress = ::isatty(STDERR_FILENO);
+    options.scenario_yaml = l.yaml;
+    const cb::apps::RunResult result = cb::apps::RunScenario(l.scenario, options);
+    std::cout << cb::apps::SummaryTable(result);
+    if (profile) std::cout << "\n" << cb::apps::ProfileTable(result);
+    std::cout << "results: " << options.out_dir.string() << "/ (report.json, frames.csv, truth.csv"
+              << (save_frames || l.scenario.save_frames ? ", frames/*.png" : "") << ")\n";
+    return 0;
+  } catch (const cb::Error& e) {
+    std::fprintf(stderr, "crowdbench: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "crowdbench: error: %s\n", e.what());
+    return 1;
+  }
+}

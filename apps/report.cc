@@ -1,0 +1,211 @@
+#include "apps/report.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "common/format.h"
+
+namespace crowdbench::apps {
+namespace {
+
+const char* ModelName(render::DepthModel m) {
+  return m == render::DepthModel::kKinectV1 ? "kinect_v1" : "ideal";
+}
+
+}  // namespace
+
+StageStats StatsOf(const std::vector<double>& ms) {
+  StageStats s;
+  if (ms.empty()) return s;
+  std::vector<double> v = ms;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  s.median_ms = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean_ms = sum / n;
+  s.p90_ms = v[std::min(n - 1, static_cast<size_t>(0.9 * n))];
+  return s;
+}
+
+std::string ReportJson(const RunResult& run) {
+  using nlohmann::json;
+  const Scenario& s = run.scenario;
+  json j;
+  j["scenario"] = {{"name", s.name},          {"source", s.source},
+                   {"seed", s.seed},          {"frames", run.frames},
+                   {"frame_rate_hz", s.frame_rate_hz},
+                   {"agents", s.world.agents.size()}};
+  const auto K = render::Intrinsics::FromFovy(s.world.camera.fovy_deg, run.width_px, run.height_px);
+  j["sensor"] = {{"model", ModelName(s.sensor.model)},
+                 {"width_px", run.width_px},
+                 {"height_px", run.height_px},
+                 {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy},
+                 {"invalid_fraction", run.invalid_fraction}};
+  j["scoring"] = {{"match_radius_m", s.scoring.match_radius_m},
+                  {"min_visibility", s.scoring.min_visibility},
+                  {"min_visible_px", s.scoring.min_visible_px}};
+  json methods = json::array();
+  for (const MethodRun& m : run.methods) {
+    const scoring::Summary& u = m.summary;
+    methods.push_back({{"name", m.name},
+                       {"frames", u.frames},
+                       {"tp", u.tp}, {"fp", u.fp}, {"fn", u.fn}, {"ignored", u.ignored},
+                       {"recall", u.recall}, {"precision", u.precision}, {"f1", u.f1},
+                       {"position_error_m",
+                        {{"mean", u.mean_error_m}, {"median", u.median_error_m},
+                         {"rmse", u.rmse_m}, {"p95", u.p95_error_m}}}});
+  }
+  j["methods"] = methods;
+  // Visibility of the agents over all frames (how hard the scene was).
+  int seen = 0, hidden = 0;
+  double vis_sum = 0;
+  for (const auto& f : run.truth)
+    for (const auto& a : f.agents) {
+      if (a.visible_px > 0) ++seen, vis_sum += a.visibility;
+      else if (a.unoccluded_px > 0) ++hidden;
+    }
+  j["ground_truth"] = {{"agent_frames_seen", seen},
+                       {"agent_frames_in_view_but_hidden", hidden},
+                       {"mean_visibility_when_seen", seen ? vis_sum / seen : 0.0}};
+  json timing = json::object();
+  for (const std::string& stage : run.stage_order) {
+    auto it = run.stage_ms.find(stage);
+    if (it == run.stage_ms.end()) continue;
+    const StageStats st = StatsOf(it->second);
+    timing[stage] = {{"median_ms", st.median_ms}, {"mean_ms", st.mean_ms}, {"p90_ms", st.p90_ms}};
+  }
+  double passes = 0;
+  for (int p : run.visibility_passes) passes += p;
+  j["timing"] = {{"per_frame_ms", timing},
+                 {"visibility_passes_per_frame",
+                  run.visibility_passes.empty() ? 0.0 : passes / run.visibility_passes.size()},
+                 {"frames", run.frames},
+                 {"wall_s", run.wall_s},
+                 {"hardware_threads", std::thread::hardware_concurrency()},
+                 {"gl_renderer", run.gl_renderer}};
+  return j.dump(2) + "\n";
+}
+
+std::string FramesCsv(const RunResult& run) {
+  std::ostringstream o;
+  o << "frame,t_s,method,agents_total,agents_required,agents_optional,detections,tp,fp,fn,"
+       "ignored,mean_error_m\n";
+  for (const MethodRun& m : run.methods)
+    for (const scoring::FrameScore& f : m.scores)
+      o << Format("%d,%.4f,%s,%d,%d,%d,%d,%d,%d,%d,%d,%.4f\n", f.frame, f.t_s, m.name.c_str(),
+               f.agents_total, f.agents_required, f.agents_optional, f.detections, f.tp, f.fp,
+               f.fn, f.ignored, f.mean_error_m);
+  return o.str();
+}
+
+std::string TruthCsv(const RunResult& run) {
+  std::ostringstream o;
+  o << "frame,t_s,agent_id,kind,group_id,x_m,y_m,vx_mps,vy_mps,head_x_m,head_y_m,head_z_m,"
+       "centroid_depth_m,visible_px,unoccluded_px,visibility,truncated,box_x0,box_y0,box_x1,"
+       "box_y1\n";
+  for (const sim::TruthFrame& f : run.truth)
+    for (const sim::AgentTruth& a : f.agents)
+      o << Format("%d,%.4f,%d,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%.4f,%d,%d,%d,%d,%d\n",
+               f.index, f.t_s, a.id, a.kind.c_str(), a.group_id, a.p_W.x(), a.p_W.y(), a.v_W.x(),
+               a.v_W.y(), a.head_W.x(), a.head_W.y(), a.head_W.z(), a.centroid_depth_m,
+               a.visible_px, a.unoccluded_px, a.visibility, a.truncated ? 1 : 0,
+               a.box.empty() ? -1 : a.box.x0, a.box.empty() ? -1 : a.box.y0,
+               a.box.empty() ? -1 : a.box.x1, a.box.empty() ? -1 : a.box.y1);
+  return o.str();
+}
+
+std::string DetectionsCsv(const RunResult& run) {
+  std::ostringstream o;
+  o << "frame,method,detection,x_m,y_m,height_m,points,score,matched_agent_id,error_m\n";
+  for (const MethodRun& m : run.methods) {
+    for (size_t f = 0; f < m.outputs.size(); ++f) {
+      const auto& dets = m.outputs[f].detections;
+      std::vector<int> agent(dets.size(), -1);
+      std::vector<double> err(dets.size(), 0.0);
+      for (const auto& match : m.scores[f].matches) {
+        agent[match.detection] = run.truth[f].agents[match.agent].id;
+        err[match.detection] = match.error_m;
+      }
+      for (size_t d = 0; d < dets.size(); ++d)
+        o << Format("%d,%s,%zu,%.4f,%.4f,%.3f,%d,%.3f,%d,%.4f\n", m.scores[f].frame, m.name.c_str(),
+                 d, dets[d].p_W.x(), dets[d].p_W.y(), dets[d].height_m, dets[d].points,
+                 dets[d].score, agent[d], err[d]);
+    }
+  }
+  return o.str();
+}
+
+std::string TimingsCsv(const RunResult& run) {
+  std::ostringstream o;
+  o << "frame";
+  for (const std::string& s : run.stage_order) o << "," << s << "_ms";
+  o << "\n";
+  for (int i = 0; i < run.frames; ++i) {
+    o << i;
+    for (const std::string& s : run.stage_order) {
+      auto it = run.stage_ms.find(s);
+      o << Format(",%.3f", it != run.stage_ms.end() && i < (int)it->second.size() ? it->second[i] : 0.0);
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string SummaryTable(const RunResult& run) {
+  const Scenario& s = run.scenario;
+  std::ostringstream o;
+  o << Format("CrowdBench: %s  (%zu agents, %d frames at %g Hz, %dx%d %s, seed %llu)\n",
+           s.name.c_str(), s.world.agents.size(), run.frames, s.frame_rate_hz, run.width_px,
+           run.height_px, ModelName(s.sensor.model), static_cast<unsigned long long>(s.seed));
+  o << Format("%-20s %6s %6s %6s %6s %8s %9s %6s %9s %9s\n", "method", "TP", "FP", "FN", "ignored",
+           "recall", "precision", "F1", "err_mean", "err_p95");
+  for (const MethodRun& m : run.methods) {
+    const scoring::Summary& u = m.summary;
+    o << Format("%-20s %6d %6d %6d %6d %8.3f %9.3f %6.3f %8.3fm %8.3fm\n", m.name.c_str(), u.tp,
+             u.fp, u.fn, u.ignored, u.recall, u.precision, u.f1, u.mean_error_m, u.p95_error_m);
+  }
+  if (run.methods.empty()) o << "(no perception methods)\n";
+  o << Format("match radius %.2f m; an agent counts when ≥ %.0f%% visible and ≥ %d px\n",
+           s.scoring.match_radius_m, 100 * s.scoring.min_visibility, s.scoring.min_visible_px);
+  return o.str();
+}
+
+std::string ProfileTable(const RunResult& run) {
+  std::ostringstream o;
+  o << Format("per-frame time over %d frames, %dx%d, %u hardware threads, GL: %s\n", run.frames,
+           run.width_px, run.height_px, std::thread::hardware_concurrency(),
+           run.gl_renderer.c_str());
+  o << Format("%-32s %10s %10s %10s\n", "stage", "median_ms", "mean_ms", "p90_ms");
+  double total = 0;
+  for (const std::string& stage : run.stage_order) {
+    auto it = run.stage_ms.find(stage);
+    if (it == run.stage_ms.end()) continue;
+    const StageStats st = StatsOf(it->second);
+    total += st.mean_ms;
+    o << Format("%-32s %10.2f %10.2f %10.2f\n", stage.c_str(), st.median_ms, st.mean_ms, st.p90_ms);
+  }
+  o << Format("%-32s %10s %10.2f %10s  (%.1f frames/s)\n", "total", "", total, "",
+           total > 0 ? 1000.0 / total : 0.0);
+  double passes = 0;
+  for (int p : run.visibility_passes) passes += p;
+  if (!run.visibility_passes.empty())
+    o << Format("ground_truth: %.1f extra id passes per frame for the visibility\n",
+             passes / run.visibility_passes.size());
+  for (const MethodRun& m : run.methods) {
+    std::map<std::string, std::vector<double>> inner;
+    for (const auto& out : m.outputs)
+      for (const auto& [k, v] : out.stage_ms) inner[k].push_back(v);
+    for (const auto& [k, v] : inner) {
+      const StageStats st = StatsOf(v);
+      o << Format("  %-30s %10.2f %10.2f %10.2f\n", (m.name + "/" + k).c_str(), st.median_ms,
+               st.mean_ms, st.p90_ms);
+    }
+  }
+  return o.str();
+}
+
+}  // namespace crowdbench::apps

@@ -1,0 +1,25 @@
+#pragma once
+// Text forms of a run: machine-readable files and the tables printed on the terminal.
+
+#include <string>
+
+#include "apps/runner.h"
+
+namespace crowdbench::apps {
+
+struct StageStats {
+  double median_ms = 0, mean_ms = 0, p90_ms = 0;
+};
+StageStats StatsOf(const std::vector<double>& ms);
+
+std::string ReportJson(const RunResult& run);
+std::string FramesCsv(const RunResult& run);
+std::string TruthCsv(const RunResult& run);
+std::string DetectionsCsv(const RunResult& run);
+std::string TimingsCsv(const RunResult& run);
+/// The summary table: one row per method.
+std::string SummaryTable(const RunResult& run);
+/// Median / mean / p90 milliseconds per frame for each stage.
+std::string ProfileTable(const RunResult& run);
+
+}  // namespace crowdbench::apps

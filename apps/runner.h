@@ -1,0 +1,62 @@
+#pragma once
+// One run of a scenario: frames from the FrameSource go through every perception method and are
+// scored against the ground truth of the same frame; results land in an output folder.
+//
+// Output folder (all files written atomically):
+//   report.json     summary per method, timings per stage, sensor, machine
+//   frames.csv      per frame and method: counts, TP/FP/FN, error (no timings: reproducible)
+//   truth.csv       per frame and agent: the exact ground truth
+//   detections.csv  per frame, method and detection: position, match
+//   timings.csv     per frame: milliseconds per stage
+//   scene.xml       the generated MuJoCo model;  scenario.yaml  the scenario as run
+//   frames/NNNNNN_{rgb,depth,overlay}.png with save_frames (depth: 16-bit millimetres)
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "apps/scenario.h"
+#include "perception/output.h"
+#include "scoring/score.h"
+#include "sim/ground_truth.h"
+
+namespace crowdbench::apps {
+
+struct RunOptions {
+  std::filesystem::path out_dir;  ///< Empty: nothing is written.
+  bool force = false;             ///< Replace results in an existing folder.
+  int frames = -1;                ///< > 0: override the scenario's frame count.
+  bool save_frames = false;       ///< Also write PNGs per frame.
+  bool progress = false;          ///< Progress bar on stderr.
+  std::string scenario_yaml;      ///< Text written as scenario.yaml.
+};
+
+struct MethodRun {
+  std::string name;
+  std::vector<perception::PerceptionOutput> outputs;  ///< Per frame.
+  std::vector<scoring::FrameScore> scores;            ///< Per frame.
+  scoring::Summary summary;
+};
+
+/// Milliseconds per frame of each stage, in frame order.
+using StageTimes = std::map<std::string, std::vector<double>>;
+
+struct RunResult {
+  Scenario scenario;
+  int frames = 0;
+  int width_px = 0, height_px = 0;
+  std::string gl_renderer;
+  std::vector<sim::TruthFrame> truth;
+  std::vector<MethodRun> methods;
+  StageTimes stage_ms;  ///< "sim", "render_rgb", "depth", "segmentation", "sensor", …
+  std::vector<std::string> stage_order;
+  std::vector<int> visibility_passes;  ///< Extra id passes per frame for the ground truth.
+  double wall_s = 0;
+  std::map<std::string, double> invalid_fraction;  ///< Per invalid-pixel reason, all frames.
+};
+
+RunResult RunScenario(const Scenario& scenario, const RunOptions& options);
+
+}  // namespace crowdbench::apps

@@ -1,0 +1,727 @@
+#include "apps/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+#include "common/error.h"
+#include "common/files.h"
+#include "common/rng.h"
+#include "crowds/agent.h"
+
+// How it works: the text is loaded into a yaml-cpp node tree; every map is read through
+// MapFields, which rejects unknown and duplicate keys up front, and every value through the
+// To*() readers, which check the type and the range and know the value's key path and position.
+// Everything derived from `seed` (sensor noise seed, clothing, spawned agents) is computed by
+// Finish() once the whole file has been read, so the seed's place in the file does not matter.
+// The ranges below are documented in docs/scenario.md: change both together.
+
+namespace crowdbench::apps {
+namespace {
+
+/// Perception methods a scenario may name. Add the name here when a method is added.
+constexpr std::array<std::string_view, 1> kMethodNames{"euclidean_clusters"};
+
+/// Euclidean-cluster neighbour searches by their names in the file.
+constexpr std::array<std::pair<std::string_view, perception::ClusterSearch>, 2> kClusterSearches{{
+    {"grid", perception::ClusterSearch::kGrid},
+    {"kdtree", perception::ClusterSearch::kKdTree},
+}};
+
+/// Sensor depth models by their names in the file.
+constexpr std::array<std::pair<std::string_view, render::DepthModel>, 2> kDepthModels{{
+    {"kinect_v1", render::DepthModel::kKinectV1},
+    {"ideal", render::DepthModel::kIdeal},
+}};
+
+// ---------------------------------------------------------------------------------------------
+// Formatting.
+
+std::string Num(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string XY(const Eigen::Vector2d& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + "]"; }
+
+template <typename Names>
+std::string Join(const Names& names) {
+  std::string out;
+  for (const auto& n : names) {
+    if (!out.empty()) out += ", ";
+    out += n;
+  }
+  return out;
+}
+
+std::string OneLine(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  }
+  return s;
+}
+
+/// A closed, half-open or open interval of doubles, printed as "[0, 3]", "(0, 3600]", ….
+struct Range {
+  double lo, hi;
+  bool lo_open = false;
+  bool hi_open = false;
+  bool Contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string Str() const {
+    return std::string(lo_open ? "(" : "[") + Num(lo) + ", " + Num(hi) + (hi_open ? ")" : "]");
+  }
+};
+constexpr Range Closed(double lo, double hi) { return {lo, hi, false, false}; }
+constexpr Range OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
+
+struct IntRange {
+  int64_t lo, hi;
+  std::string Str() const { return "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]"; }
+};
+
+// The ranges of the schema (docs/scenario.md lists the same).
+constexpr Range kCoordinate = Closed(-1000, 1000);  ///< Any floor coordinate (m).
+constexpr int64_t kMaxId = 1000000000;
+constexpr double kMinHallSize_m = 0.5;
+constexpr double kMinLegFraction = 0.75;  ///< spawner.min_leg_m ≤ this × region diagonal.
+constexpr double kSamePoint_m = 1e-6;     ///< Consecutive path points closer than this repeat.
+
+// ---------------------------------------------------------------------------------------------
+// Scalars.
+
+bool IsQuoted(const YAML::Node& n) {
+  // yaml-cpp tags plain scalars "?" and quoted ones "!"; an explicit !!str is a string too.
+  return n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str";
+}
+
+/// Strips one leading '+' (YAML allows it, std::from_chars does not).
+std::string_view NumberText(std::string_view s) {
+  if (s.size() > 1 && s[0] == '+' && s[1] != '-' && s[1] != '+') s.remove_prefix(1);
+  return s;
+}
+
+std::optional<double> ParseDouble(std::string_view s) {
+  // YAML's spellings of infinity and NaN (out of every range, but then said so).
+  for (std::string_view inf : {".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF"}) {
+    if (s == inf) return std::numeric_limits<double>::infinity();
+  }
+  for (std::string_view inf : {"-.inf", "-.Inf", "-.INF"}) {
+    if (s == inf) return -std::numeric_limits<double>::infinity();
+  }
+  for (std::string_view nan : {".nan", ".NaN", ".NAN"}) {
+    if (s == nan) return std::numeric_limits<double>::quiet_NaN();
+  }
+  s = NumberText(s);
+  double v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+/// Words for what a node holds, for "expected X, got Y".
+std::string Describe(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Undefined:
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Scalar:
+      break;
+  }
+  std::string text = n.Scalar();
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  if (IsQuoted(n)) return "the quoted string \"" + text + "\"";
+  if (ParseDouble(text)) return text;
+  return "\"" + text + "\"";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Values with their place in the file.
+
+/// A node of the document, the key path that names it ("agents[2].speed_mps") and where it is.
+class Field {
+ public:
+  Field(const std::string* source, YAML::Node node, std::string path, YAML::Mark mark)
+      : source_(source), node_(std::move(node)), path_(std::move(path)), mark_(mark) {}
+
+  const YAML::Node& node() const { return node_; }
+  const std::string& path() const { return path_; }
+  const YAML::Mark& mark() const { return mark_; }
+  const std::string* source() const { return source_; }
+  int line() const { return mark_.line + 1; }
+
+  /// Throws "SOURCE:LINE:COL: PATH: message".
+  [[noreturn]] void Fail(const std::string& message) const {
+    std::string where = *source_;
+    if (!mark_.is_null()) {
+      where += ":" + std::to_string(mark_.line + 1) + ":" + std::to_string(mark_.column + 1);
+    }
+    CB_FAIL(OneLine(where + ": " + (path_.empty() ? "" : path_ + ": ") + message));
+  }
+
+  /// The element i of a list (its mark, or the list's where it has none).
+  Field Element(size_t i, const YAML::Node& element) const {
+    // An empty element's mark points past it (often at the next line): use the list's.
+    const YAML::Mark m = element.IsNull() || element.Mark().is_null() ? mark_ : element.Mark();
+    return Field(source_, element, path_ + "[" + std::to_string(i) + "]", m);
+  }
+
+ private:
+  const std::string* source_;
+  YAML::Node node_;
+  std::string path_;
+  YAML::Mark mark_;
+};
+
+/// The keys of a map, checked against the allowed ones. A null value (`scene:` with nothing
+/// under it) counts as an empty map.
+class MapFields {
+ public:
+  MapFields(const Field& self, std::initializer_list<std::string_view> allowed) : self_(self) {
+    const YAML::Node& node = self.node();
+    if (node.IsNull()) return;
+    if (!node.IsMap()) {
+      self.Fail("expected a map (keys: " + Join(allowed) + "), got " + Describe(node));
+    }
+    const std::string prefix = self.path().empty() ? "" : self.path() + ".";
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const YAML::Node key = it->first;  // copies: `it->` yields a temporary
+      const YAML::Mark key_mark = key.Mark().is_null() ? self.mark() : key.Mark();
+      if (!key.IsScalar()) {
+        Field(self.source(), key, self.path(), key_mark)
+            .Fail("a key must be a name, got " + Describe(key));
+      }
+      const std::string name = key.Scalar();
+      const Field key_field(self.source(), key, prefix + name, key_mark);
+      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+        key_field.Fail("unknown key (allowed: " + Join(allowed) + ")");
+      }
+      for (const auto& [other, field, other_key_mark] : entries_) {
+        if (other == name) {
+          key_field.Fail("duplicate key (first given at line " +
+                         std::to_string(other_key_mark.line + 1) + ")");
+        }
+      }
+      const YAML::Node value = it->second;
+      // A missing value's mark points past the key (often at the next line): use the key's.
+      const YAML::Mark value_mark =
+          value.IsNull() || value.Mark().is_null() ? key_mark : value.Mark();
+      entries_.push_back({name, Field(self.source(), value, prefix + name, value_mark), key_mark});
+    }
+  }
+
+  const Field& self() const { return self_; }
+
+  std::optional<Field> Get(std::string_view key) const {
+    for (const auto& e : entries_) {
+      if (e.name == key) return e.field;
+    }
+    return std::nullopt;
+  }
+  bool Has(std::string_view key) const { return Get(key).has_value(); }
+
+  /// Where to report a problem with `key`: its value when given, else the map (and the key's
+  /// path either way, since the problem is with the key's value, given or default).
+  Field At(std::string_view key) const {
+    if (auto f = Get(key)) return *f;
+    return Field(self_.source(), self_.node(),
+                 (self_.path().empty() ? "" : self_.path() + ".") + std::string(key),
+                 self_.mark());
+  }
+
+ private:
+  struct Entry {
+    std::string name;
+    Field field;
+    YAML::Mark key_mark;
+  };
+  Field self_;
+  std::vector<Entry> entries_;
+};
+
+/// A scalar that is not quoted, else "expected WHAT, got …".
+const std::string& PlainScalar(const Field& f, const std::string& what) {
+  if (!f.node().IsScalar() || IsQuoted(f.node())) {
+    f.Fail("expected " + what + ", got " + Describe(f.node()));
+  }
+  return f.node().Scalar();
+}
+
+double ToDouble(const Field& f, const Range& range) {
+  const std::string& text = PlainScalar(f, "a number");
+  const std::optional<double> v = ParseDouble(text);
+  if (!v) f.Fail("expected a number, got " + Describe(f.node()));
+  if (!range.Contains(*v)) f.Fail(text + " is out of range " + range.Str());
+  return *v;
+}
+
+int64_t ToInt(const Field& f, const IntRange& range) {
+  const std::string& text = PlainScalar(f, "an integer");
+  const std::string_view s = NumberText(text);
+  int64_t v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  const bool whole = !s.empty() && r.ptr == s.data() + s.size();
+  if (whole && r.ec == std::errc::result_out_of_range) {
+    f.Fail(text + " is out of range " + range.Str());
+  }
+  if (!whole || r.ec != std::errc()) f.Fail("expected an integer, got " + Describe(f.node()));
+  if (v < range.lo || v > range.hi) f.Fail(text + " is out of range " + range.Str());
+  return v;
+}
+
+uint64_t ToUint64(const Field& f) {
+  const std::string& text = PlainScalar(f, "a non-negative integer");
+  const std::string_view s = NumberText(text);
+  const std::string range = "[0, " + std::to_string(std::numeric_limits<uint64_t>::max()) + "]";
+  uint64_t v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  const bool whole = !s.empty() && r.ptr == s.data() + s.size();
+  if (whole && r.ec == std::errc()) return v;
+  if (whole && r.ec == std::errc::result_out_of_range) f.Fail(text + " is out of range " + range);
+  int64_t negative = 0;
+  const auto rn = std::from_chars(s.data(), s.data() + s.size(), negative);
+  if (!s.empty() && rn.ptr == s.data() + s.size() &&
+      (rn.ec == std::errc() || rn.ec == std::errc::result_out_of_range)) {
+    f.Fail(text + " is out of range " + range);
+  }
+  f.Fail("expected a non-negative integer, got " + Describe(f.node()));
+}
+
+int ToIntValue(const Field& f, const IntRange& range) { return static_cast<int>(ToInt(f, range)); }
+
+bool ToBool(const Field& f) {
+  const std::string& text = PlainScalar(f, "a boolean (true or false)");
+  if (text == "true") return true;
+  if (text == "false") return false;
+  f.Fail("expected a boolean (true or false), got " + Describe(f.node()));
+}
+
+std::string ToString(const Field& f) {
+  if (!f.node().IsScalar()) f.Fail("expected a string, got " + Describe(f.node()));
+  return f.node().Scalar();
+}
+
+/// One of `names`, else "unknown value X (allowed: …)".
+template <typename T>
+T ToChoice(const Field& f, std::optional<T> (*from_name)(std::string_view),
+           const std::string& allowed) {
+  const std::string text = ToString(f);
+  const std::optional<T> v = from_name(text);
+  if (!v) f.Fail("unknown value \"" + text + "\" (allowed: " + allowed + ")");
+  return *v;
+}
+
+/// The elements of a list; a null value counts as an empty list.
+std::vector<Field> ToList(const Field& f, const std::string& of_what) {
+  std::vector<Field> out;
+  if (f.node().IsNull()) return out;
+  if (!f.node().IsSequence()) {
+    f.Fail("expected a list of " + of_what + ", got " + Describe(f.node()));
+  }
+  size_t i = 0;
+  for (auto it = f.node().begin(); it != f.node().end(); ++it, ++i) {
+    out.push_back(f.Element(i, *it));
+  }
+  return out;
+}
+
+/// A list of exactly `n` numbers in `range`.
+std::vector<double> ToNumbers(const Field& f, size_t n, const std::string& shape,
+                              const Range& range) {
+  const std::string expected = "expected " + shape + " (a list of " + std::to_string(n) +
+                               " numbers), got ";
+  if (!f.node().IsSequence()) f.Fail(expected + Describe(f.node()));
+  if (f.node().size() != n) {
+    f.Fail(expected + "a list of " + std::to_string(f.node().size()) + " items");
+  }
+  std::vector<double> out;
+  size_t i = 0;
+  for (auto it = f.node().begin(); it != f.node().end(); ++it, ++i) {
+    out.push_back(ToDouble(f.Element(i, *it), range));
+  }
+  return out;
+}
+
+Eigen::Vector2d ToXY(const Field& f, const Range& range = kCoordinate) {
+  const std::vector<double> v = ToNumbers(f, 2, "[x, y]", range);
+  return {v[0], v[1]};
+}
+
+Eigen::Vector3f ToRgb(const Field& f) {
+  const std::vector<double> v = ToNumbers(f, 3, "[r, g, b]", Closed(0, 1));
+  return Eigen::Vector3d(v[0], v[1], v[2]).cast<float>();
+}
+
+// Optional keys: leave *out alone (the struct default) when the key is absent.
+void Read(const MapFields& m, std::string_view key, double* out, const Range& range) {
+  if (auto f = m.Get(key)) *out = ToDouble(*f, range);
+}
+void Read(const MapFields& m, std::string_view key, int* out, const IntRange& range) {
+  if (auto f = m.Get(key)) *out = ToIntValue(*f, range);
+}
+void Read(const MapFields& m, std::string_view key, bool* out) {
+  if (auto f = m.Get(key)) *out = ToBool(*f);
+}
+void Read(const MapFields& m, std::string_view key, Eigen::Vector2d* out) {
+  if (auto f = m.Get(key)) *out = ToXY(*f);
+}
+
+/// `lo_key` < `hi_key`, reported at whichever of the two the file gives (the upper one if both).
+void CheckLess(const MapFields& m, std::string_view lo_key, double lo, std::string_view hi_key,
+               double hi) {
+  if (lo < hi) return;
+  if (m.Has(hi_key) || !m.Has(lo_key)) {
+    m.At(hi_key).Fail(Num(hi) + " must be greater than " + std::string(lo_key) + " (" + Num(lo) +
+                      ")");
+  }
+  m.At(lo_key).Fail(Num(lo) + " must be less than " + std::string(hi_key) + " (" + Num(hi) + ")");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sections.
+
+void ParseScene(const Field& f, scenes::HallConfig* hall) {
+  const MapFields scene(f, {"hall", "pillars"});
+  if (auto hf = scene.Get("hall")) {
+    const MapFields m(*hf, {"min_m", "max_m", "wall_height_m", "wall_thickness_m", "shadows"});
+    Read(m, "min_m", &hall->min_m);
+    Read(m, "max_m", &hall->max_m);
+    Read(m, "wall_height_m", &hall->wall_height_m, Closed(0.5, 20));
+    Read(m, "wall_thickness_m", &hall->wall_thickness_m, Closed(0.01, 2));
+    Read(m, "shadows", &hall->shadows);
+    const Eigen::Vector2d size = hall->max_m - hall->min_m;
+    if (!(size.x() >= kMinHallSize_m && size.y() >= kMinHallSize_m)) {
+      (m.Has("max_m") || !m.Has("min_m") ? m.At("max_m") : m.At("min_m"))
+          .Fail("max_m must exceed min_m by at least " + Num(kMinHallSize_m) +
+                " m in x and y (min_m " + XY(hall->min_m) + ", max_m " + XY(hall->max_m) + ")");
+    }
+  }
+  if (auto pf = scene.Get("pillars")) {
+    hall->pillars.clear();
+    for (const Field& el : ToList(*pf, "pillars {center_m, radius_m}")) {
+      const MapFields m(el, {"center_m", "radius_m"});
+      scenes::Pillar p;
+      Read(m, "center_m", &p.center_m);
+      Read(m, "radius_m", &p.radius_m, OpenClosed(0, 5));
+      const bool inside = (p.center_m.array() > hall->min_m.array()).all() &&
+                          (p.center_m.array() < hall->max_m.array()).all();
+      if (!inside) {
+        m.At("center_m").Fail("centre " + XY(p.center_m) + " lies outside the hall (min_m " +
+                              XY(hall->min_m) + ", max_m " + XY(hall->max_m) + ")");
+      }
+      hall->pillars.push_back(p);
+    }
+  }
+}
+
+/// The value of a named choice (an enum spelled as a string in the file).
+template <typename T, size_t N>
+T ToChoice(const Field& f, const std::array<std::pair<std::string_view, T>, N>& choices) {
+  const std::string name = ToString(f);
+  std::vector<std::string_view> names;
+  for (const auto& [n, value] : choices) {
+    if (n == name) return value;
+    names.push_back(n);
+  }
+  f.Fail("unknown value \"" + name + "\" (allowed: " + Join(names) + ")");
+}
+
+void ParseSensor(const Field& f, sim::CameraMount* cam, render::DepthSensorConfig* sensor) {
+  const MapFields m(f, {"model", "position_m", "height_m", "yaw_deg", "pitch_deg", "fovy_deg",
+                        "width_px", "height_px", "kinect_v1"});
+  if (auto mf = m.Get("model")) sensor->model = ToChoice(*mf, kDepthModels);
+  Read(m, "position_m", &cam->position_m);
+  Read(m, "height_m", &cam->height_m, OpenClosed(0.05, 5));
+  Read(m, "yaw_deg", &cam->yaw_deg, Closed(-360, 360));
+  Read(m, "pitch_deg", &cam->pitch_deg, Closed(-89, 89));
+  Read(m, "fovy_deg", &cam->fovy_deg, Closed(10, 120));
+  Read(m, "width_px", &cam->width_px, IntRange{16, 4096});
+  Read(m, "height_px", &cam->height_px, IntRange{16, 4096});
+  if (auto kf = m.Get("kinect_v1")) {
+    const MapFields k(*kf, {"min_range_m", "max_range_m", "baseline_m", "disparity_step_px",
+                            "axial_noise", "quantisation"});
+    render::KinectV1Config& c = sensor->kinect_v1;
+    Read(k, "min_range_m", &c.min_range_m, Closed(0, 10));
+    Read(k, "max_range_m", &c.max_range_m, OpenClosed(0, 20));
+    Read(k, "baseline_m", &c.baseline_m, OpenClosed(0, 1));
+    Read(k, "disparity_step_px", &c.disparity_step_px, OpenClosed(0, 4));
+    Read(k, "axial_noise", &c.axial_noise);
+    Read(k, "quantisation", &c.quantisation);
+    CheckLess(k, "min_range_m", c.min_range_m, "max_range_m", c.max_range_m);
+  }
+}
+
+/// What an explicit agent still needs once the seed is known.
+struct PendingAgent {
+  Field where;  ///< The id when given, else the agent's map (path "agents[i].id" either way).
+  bool id_given = false;
+  std::optional<Eigen::Vector3f> shirt, trousers, skin;
+};
+
+void ParseAgents(const Field& f, std::vector<crowds::AgentSpec>* agents,
+                 std::vector<PendingAgent>* pending) {
+  std::map<int, size_t> index_of_id;
+  const std::vector<Field> list = ToList(f, "agents");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const MapFields m(list[i], {"id", "kind", "path_m", "speed_mps", "start_time_s", "end",
+                                "height_m", "appearance"});
+    crowds::AgentSpec a;
+    PendingAgent p{m.At("id"), m.Has("id"), {}, {}, {}};
+    a.id = static_cast<int>(i + 1);
+    Read(m, "id", &a.id, IntRange{0, kMaxId});
+    if (auto kf = m.Get("kind")) {
+      a.kind = ToChoice<crowds::AgentKind>(*kf, &crowds::KindFromName, crowds::AllKindNames());
+    }
+    const std::optional<Field> path = m.Get("path_m");
+    if (!path) list[i].Fail("path_m is required (a list of [x, y] points, one to stand still)");
+    const std::vector<Field> points = ToList(*path, "[x, y] points");
+    if (points.empty()) path->Fail("needs at least one [x, y] point");
+    for (size_t j = 0; j < points.size(); ++j) {
+      const Eigen::Vector2d q = ToXY(points[j]);
+      if (j > 0 && (q - a.path_m.back()).norm() <= kSamePoint_m) {
+        points[j].Fail(XY(q) + " repeats the point before it (consecutive points must differ)");
+      }
+      a.path_m.push_back(q);
+    }
+    Read(m, "speed_mps", &a.speed_mps, Closed(0, 3));
+    Read(m, "start_time_s", &a.start_time_s, Closed(0, 3600));
+    if (auto ef = m.Get("end")) {
+      a.end = ToChoice<crowds::PathEnd>(*ef, &crowds::PathEndFromName, "stop, loop, bounce");
+    }
+    Read(m, "height_m", &a.height_m, Closed(0.8, 2.3));
+    if (auto af = m.Get("appearance")) {
+      const MapFields ap(*af, {"shirt_rgb", "trousers_rgb", "skin_rgb"});
+      if (auto c = ap.Get("shirt_rgb")) p.shirt = ToRgb(*c);
+      if (auto c = ap.Get("trousers_rgb")) p.trousers = ToRgb(*c);
+      if (auto c = ap.Get("skin_rgb")) p.skin = ToRgb(*c);
+    }
+    const auto [it, fresh] = index_of_id.emplace(a.id, i);
+    if (!fresh) {
+      const PendingAgent& first = (*pending)[it->second];
+      const std::string first_desc = "agents[" + std::to_string(it->second) + "] (line " +
+                                     std::to_string(first.where.line()) + ")";
+      if (p.id_given) {
+        p.where.Fail(std::to_string(a.id) + " is already the id of " + first_desc +
+                     "; ids must be unique");
+      }
+      p.where.Fail(std::to_string(a.id) + " (list index + 1, as id is not given) is already " +
+                   "the id of " + first_desc + "; ids must be unique");
+    }
+    agents->push_back(std::move(a));
+    pending->push_back(std::move(p));
+  }
+}
+
+/// Returns where to report spawner problems that involve the ids.
+Field ParseSpawner(const Field& f, crowds::SpawnerConfig* s) {
+  const MapFields m(f, {"count", "region_min_m", "region_max_m", "speed_mean_mps", "speed_sd_mps",
+                        "height_mean_m", "height_sd_m", "min_leg_m", "first_id"});
+  Read(m, "count", &s->count, IntRange{0, 2000});
+  Read(m, "region_min_m", &s->region_min_m);
+  Read(m, "region_max_m", &s->region_max_m);
+  Read(m, "speed_mean_mps", &s->speed_mean_mps, Closed(0, 3));
+  Read(m, "speed_sd_mps", &s->speed_sd_mps, Closed(0, 1));
+  Read(m, "height_mean_m", &s->height_mean_m, Closed(0.8, 2.3));
+  Read(m, "height_sd_m", &s->height_sd_m, Closed(0, 0.5));
+  Read(m, "min_leg_m", &s->min_leg_m, Closed(0, 100));
+  Read(m, "first_id", &s->first_id, IntRange{0, kMaxId});
+  const Eigen::Vector2d size = s->region_max_m - s->region_min_m;
+  if (!(size.x() > 0 && size.y() > 0)) {
+    (m.Has("region_max_m") || !m.Has("region_min_m") ? m.At("region_max_m")
+                                                     : m.At("region_min_m"))
+        .Fail("region_max_m must exceed region_min_m in x and y (region_min_m " +
+              XY(s->region_min_m) + ", region_max_m " + XY(s->region_max_m) + ")");
+  }
+  const double longest = kMinLegFraction * size.norm();
+  if (s->min_leg_m > longest) {
+    m.At("min_leg_m")
+        .Fail(Num(s->min_leg_m) + (m.Has("min_leg_m") ? "" : " (the default)") +
+              " is too long for the region: at most 3/4 of its diagonal, " +
+              Num(std::floor(longest * 1000) / 1000) + " m");
+  }
+  return m.At("first_id");
+}
+
+void ParsePerception(const Field& f, Scenario* sc) {
+  const MapFields m(f, {"methods", "euclidean_clusters"});
+  if (auto mf = m.Get("methods")) {
+    sc->methods.clear();
+    for (const Field& el : ToList(*mf, "method names (" + Join(kMethodNames) + ")")) {
+      const std::string name = ToString(el);
+      if (std::find(kMethodNames.begin(), kMethodNames.end(), name) == kMethodNames.end()) {
+        el.Fail("unknown method \"" + name + "\" (allowed: " + Join(kMethodNames) + ")");
+      }
+      if (std::find(sc->methods.begin(), sc->methods.end(), name) != sc->methods.end()) {
+        el.Fail("method \"" + name + "\" is listed twice");
+      }
+      sc->methods.push_back(name);
+    }
+  }
+  if (auto ef = m.Get("euclidean_clusters")) {
+    const MapFields e(*ef, {"max_range_m", "voxel_m", "min_point_height_m", "max_point_height_m",
+                            "cluster_tolerance_m", "min_points", "merge_distance_m",
+                            "min_height_m", "max_height_m", "max_footprint_m", "ground",
+                            "search"});
+    perception::EuclideanClustersConfig& c = sc->euclidean_clusters;
+    if (auto sf = e.Get("search")) c.search = ToChoice(*sf, kClusterSearches);
+    Read(e, "max_range_m", &c.max_range_m, OpenClosed(0, 20));
+    Read(e, "voxel_m", &c.voxel_m, Closed(0.01, 0.5));
+    Read(e, "min_point_height_m", &c.min_point_height_m, Closed(0, 3));
+    Read(e, "max_point_height_m", &c.max_point_height_m, OpenClosed(0, 5));
+    Read(e, "cluster_tolerance_m", &c.cluster_tolerance_m, OpenClosed(0, 1));
+    Read(e, "min_points", &c.min_points, IntRange{1, 100000});
+    Read(e, "merge_distance_m", &c.merge_distance_m, Closed(0, 2));
+    Read(e, "min_height_m", &c.min_height_m, Closed(0, 3));
+    Read(e, "max_height_m", &c.max_height_m, OpenClosed(0, 3));
+    Read(e, "max_footprint_m", &c.max_footprint_m, OpenClosed(0, 5));
+    CheckLess(e, "min_point_height_m", c.min_point_height_m, "max_point_height_m",
+              c.max_point_height_m);
+    CheckLess(e, "min_height_m", c.min_height_m, "max_height_m", c.max_height_m);
+    if (auto gf = e.Get("ground")) {
+      const MapFields g(*gf, {"distance_threshold_m", "max_tilt_deg", "max_iterations",
+                              "min_inlier_fraction"});
+      Read(g, "distance_threshold_m", &c.ground.distance_threshold_m, OpenClosed(0, 1));
+      Read(g, "max_tilt_deg", &c.ground.max_tilt_deg, Closed(0, 90));
+      Read(g, "max_iterations", &c.ground.max_iterations, IntRange{1, 100000});
+      Read(g, "min_inlier_fraction", &c.ground.min_inlier_fraction, Closed(0, 1));
+    }
+  }
+}
+
+/// Everything derived from the seed, once the whole file is read.
+void Finish(Scenario* sc, const std::vector<PendingAgent>& pending,
+            const std::optional<Field>& spawner_where) {
+  sc->sensor.seed = StreamSeed(sc->seed, "sensor");
+  const uint64_t appearance_seed = StreamSeed(sc->seed, "appearance");
+  for (size_t i = 0; i < pending.size(); ++i) {
+    crowds::AgentSpec& a = sc->world.agents[i];
+    Rng rng(appearance_seed ^ Mix64(static_cast<uint64_t>(a.id)));
+    a.appearance = crowds::RandomAppearance(rng);
+    if (pending[i].shirt) a.appearance.shirt_rgb = *pending[i].shirt;
+    if (pending[i].trousers) a.appearance.trousers_rgb = *pending[i].trousers;
+    if (pending[i].skin) a.appearance.skin_rgb = *pending[i].skin;
+  }
+  const crowds::SpawnerConfig& s = sc->spawner;
+  if (s.count <= 0 || !spawner_where) return;
+  const int64_t first = s.first_id, last = static_cast<int64_t>(s.first_id) + s.count - 1;
+  for (size_t i = 0; i < pending.size(); ++i) {
+    const int id = sc->world.agents[i].id;
+    if (id >= first && id <= last) {
+      spawner_where->Fail("spawned ids " + std::to_string(first) + " to " + std::to_string(last) +
+                          " include the id " + std::to_string(id) + " of agents[" +
+                          std::to_string(i) + "] (line " + std::to_string(pending[i].where.line()) +
+                          "); choose a first_id past the explicit ids");
+    }
+  }
+  std::vector<crowds::AgentSpec> spawned = crowds::SpawnAgents(s, StreamSeed(sc->seed, "spawner"));
+  sc->world.agents.insert(sc->world.agents.end(), std::make_move_iterator(spawned.begin()),
+                          std::make_move_iterator(spawned.end()));
+}
+
+Scenario ParseDocument(const YAML::Node& root, const std::string* source) {
+  Scenario sc;
+  sc.source = *source;
+  const Field top(source, root, "", root.Mark().is_null() ? YAML::Mark() : root.Mark());
+  const MapFields m(top, {"name", "seed", "duration_s", "frame_rate_hz", "scene", "sensor",
+                          "agents", "spawner", "render", "perception", "scoring", "outputs",
+                          "ground_truth"});
+  if (auto f = m.Get("name")) {
+    sc.name = ToString(*f);
+    if (sc.name.empty()) f->Fail("must not be empty");
+  }
+  if (auto f = m.Get("seed")) sc.seed = ToUint64(*f);
+  Read(m, "duration_s", &sc.duration_s, OpenClosed(0, 3600));
+  Read(m, "frame_rate_hz", &sc.frame_rate_hz, OpenClosed(0, 120));
+  if (auto f = m.Get("scene")) ParseScene(*f, &sc.world.hall);
+  if (auto f = m.Get("sensor")) ParseSensor(*f, &sc.world.camera, &sc.sensor);
+  std::vector<PendingAgent> pending;
+  if (auto f = m.Get("agents")) ParseAgents(*f, &sc.world.agents, &pending);
+  std::optional<Field> spawner_where;
+  if (auto f = m.Get("spawner")) spawner_where = ParseSpawner(*f, &sc.spawner);
+  if (auto f = m.Get("render")) {
+    const MapFields r(*f, {"offsamples", "numslices", "numstacks"});
+    Read(r, "offsamples", &sc.world.quality.offsamples, IntRange{0, 16});
+    Read(r, "numslices", &sc.world.quality.numslices, IntRange{4, 64});
+    Read(r, "numstacks", &sc.world.quality.numstacks, IntRange{2, 64});
+  }
+  if (auto f = m.Get("perception")) ParsePerception(*f, &sc);
+  if (auto f = m.Get("scoring")) {
+    const MapFields s(*f, {"match_radius_m", "min_visibility", "min_visible_px"});
+    Read(s, "match_radius_m", &sc.scoring.match_radius_m, OpenClosed(0, 5));
+    Read(s, "min_visibility", &sc.scoring.min_visibility, Closed(0, 1));
+    Read(s, "min_visible_px", &sc.scoring.min_visible_px, IntRange{0, 1000000});
+  }
+  if (auto f = m.Get("outputs")) {
+    const MapFields o(*f, {"save_frames"});
+    Read(o, "save_frames", &sc.save_frames);
+  }
+  if (auto f = m.Get("ground_truth")) {
+    const MapFields g(*f, {"visibility"});
+    Read(g, "visibility", &sc.visibility);
+  }
+  Finish(&sc, pending, spawner_where);
+  return sc;
+}
+
+/// "SOURCE:LINE:COL: " for a yaml-cpp mark (without the position when it has none).
+std::string Where(const std::string& source, const YAML::Mark& mark) {
+  if (mark.is_null()) return source + ": ";
+  return source + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1) +
+         ": ";
+}
+
+}  // namespace
+
+int Scenario::frame_count() const {
+  return std::max(1, static_cast<int>(std::floor(duration_s * frame_rate_hz + 1e-9)));
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(yaml_text);
+  } catch (const YAML::Exception& e) {
+    CB_FAIL(OneLine(Where(source, e.mark) + "YAML syntax error: " + e.msg));
+  }
+  if (docs.size() > 1) {
+    CB_FAIL(OneLine(Where(source, docs[1].Mark()) +
+                    "a scenario holds one YAML document; a second one starts here (after '---')"));
+  }
+  const YAML::Node root = docs.empty() ? YAML::Node() : docs[0];
+  try {
+    return ParseDocument(root, &source);
+  } catch (const YAML::Exception& e) {  // Not expected: every access is checked first.
+    CB_FAIL(OneLine(Where(source, e.mark) + "YAML error: " + e.msg));
+  }
+  return Scenario{};  // Not reached (CB_FAIL throws); keeps -O0 -Wreturn-type quiet.
+}
+
+Scenario LoadScenarioFile(const std::filesystem::path& path) {
+  return ParseScenario(ReadFile(path), path.string());
+}
+
+const std::string& DefaultScenarioYaml() {
+  static const std::string text =
+#include "default_scenario.inc"
+      ;
+  return text;
+}
+
+Scenario DefaultScenario() { return ParseScenario(DefaultScenarioYaml(), "<built-in default>"); }
+
+}  // namespace crowdbench::apps

@@ -1,0 +1,49 @@
+#pragma once
+// Scenario files: the one place where YAML becomes the bench's typed configuration.
+// Schema: docs/scenario.md. Every key is checked: unknown keys, wrong types and out-of-range
+// values throw crowdbench::Error with "FILE:LINE:COL: KEY.PATH: what is wrong (allowed: …)".
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "crowds/spawner.h"
+#include "perception/euclidean_clusters.h"
+#include "render/depth_sensor.h"
+#include "scoring/score.h"
+#include "sim/world.h"
+
+namespace crowdbench::apps {
+
+struct Scenario {
+  std::string name = "default";
+  std::string source = "<built-in default>";  ///< File it came from, for messages.
+  uint64_t seed = 1;
+  double duration_s = 4.0;
+  double frame_rate_hz = 15.0;
+  /// world.agents holds explicit agents followed by the spawned ones (ids ≥ spawner.first_id).
+  sim::WorldConfig world;
+  crowds::SpawnerConfig spawner;  ///< count 0 = none.
+  render::DepthSensorConfig sensor;  ///< sensor.seed derived from `seed` ("sensor" stream).
+  std::vector<std::string> methods{"euclidean_clusters"};
+  perception::EuclideanClustersConfig euclidean_clusters;
+  scoring::ScoringConfig scoring;
+  bool save_frames = false;
+  bool visibility = true;
+
+  int frame_count() const;
+};
+
+/// Parses scenario YAML. `source` names the text in messages (a path or "<built-in default>").
+/// @throws Error with file, line, key path and the allowed values.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source);
+
+/// Reads and parses a file. @throws Error "cannot read FILE: …" when it is missing.
+Scenario LoadScenarioFile(const std::filesystem::path& path);
+
+/// The default scenario compiled into the binary (same text as configs/default.yaml).
+const std::string& DefaultScenarioYaml();
+Scenario DefaultScenario();
+
+}  // namespace crowdbench::apps

@@ -1,0 +1,34 @@
+#pragma once
+// Populating a scenario: random agents inside a region, and random clothing.
+// Each draw comes from its own RNG stream so that, e.g., adding an agent by hand does not move
+// the spawned ones.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "common/rng.h"
+#include "crowds/agent.h"
+
+namespace crowdbench::crowds {
+
+struct SpawnerConfig {
+  int count = 0;
+  Eigen::Vector2d region_min_m{0.0, -3.0};
+  Eigen::Vector2d region_max_m{8.0, 3.0};
+  double speed_mean_mps = 1.34;  ///< Weidmann (1993): 1.34 ± 0.26 m/s.
+  double speed_sd_mps = 0.26;
+  double height_mean_m = 1.72;   ///< Adult stature, both sexes pooled (≈ 1.72 ± 0.09 m).
+  double height_sd_m = 0.09;
+  double min_leg_m = 2.0;        ///< Shortest distance between a walker's two turning points.
+  int first_id = 1000;           ///< Ids of spawned agents start here.
+};
+
+/// Agents walking back and forth between two random points of the region.
+/// Speeds are clamped to [0.5, 2.0] m/s and heights to [1.45, 2.0] m.
+std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& config, uint64_t seed);
+
+/// Clothing in varied colours (saturated shirts, darker trousers) and a skin tone from a palette.
+Appearance RandomAppearance(Rng& rng);
+
+}  // namespace crowdbench::crowds

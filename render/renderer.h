@@ -1,0 +1,75 @@
+#pragma once
+// MuJoCo offscreen rendering of the sensor camera: colour, metric depth and segmentation.
+//
+// Inputs: the model (fixed), mjData after kinematics (per frame). Outputs: images in OpenCV's
+// layout (row 0 at the top): BGR8, planar depth in metres (float), per-pixel agent index (int32,
+// -1 = static scene or background). Needs a current OpenGL context (EglContext).
+//
+// Depth: MuJoCo's buffer value d maps to planar z by z = n / (1 − d (1 − n/f)) with
+// n = znear·extent, f = zfar·extent (the model pins stat.extent so this never changes).
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "render/intrinsics.h"
+#include "sim/ground_truth.h"
+#include "sim/world.h"
+
+namespace crowdbench::render {
+
+/// Time of each pass of the last frame (ms).
+struct RenderTimings {
+  double scene_ms = 0;         ///< mjv_updateScene
+  double rgb_ms = 0;           ///< colour pass: draw + read colour and depth (one readback)
+  double depth_ms = 0;         ///< depth linearisation + flip
+  double segmentation_ms = 0;  ///< segmentation pass: draw + read + decode
+  double visibility_ms = 0;    ///< unoccluded-silhouette passes for the ground truth
+  int visibility_passes = 0;
+};
+
+class Renderer {
+ public:
+  /// @pre an OpenGL context is current. @throws Error if the offscreen buffer is unavailable.
+  explicit Renderer(const sim::World& world);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  const Intrinsics& intrinsics() const { return intrinsics_; }
+  double near_m() const { return near_m_; }
+  double far_m() const { return far_m_; }
+
+  /// Builds the abstract scene from the world's current state. Call once per frame first.
+  void UpdateScene(sim::World& world);
+  /// One draw gives colour and depth. Depth beyond the far plane (nothing hit) reads as far_m().
+  void RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m);
+  /// Flat-shaded id render; each pixel gets the index of the agent it shows, or -1.
+  void RenderSegmentation(const sim::World& world, cv::Mat* agent_index);
+  /// Fills visible_px and box from `agent_index`; with `unoccluded` also unoccluded_px,
+  /// visibility and truncated. Unoccluded silhouettes come from id renders of the agents alone,
+  /// several agents per pass when their conservative image boxes do not overlap.
+  void AnnotateVisibility(const sim::World& world, const cv::Mat& agent_index,
+                          sim::TruthFrame* truth, bool unoccluded = true);
+
+  const RenderTimings& timings() const { return timings_; }
+
+ private:
+  void ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index);
+  std::vector<int> SegidToAgent(const sim::World& world) const;
+
+  mjvScene scene_;
+  mjrContext context_;
+  mjvCamera camera_;
+  mjvOption option_;
+  mjrRect viewport_;
+  Intrinsics intrinsics_;
+  double near_m_ = 0, far_m_ = 0;
+  std::vector<unsigned char> rgb_buffer_;
+  std::vector<float> depth_buffer_;
+  RenderTimings timings_;
+};
+
+}  // namespace crowdbench::render

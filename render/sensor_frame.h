@@ -1,0 +1,38 @@
+#pragma once
+// What the sensor delivers for one frame — the only input a perception method gets.
+// Frames: C = optical frame of the depth camera (x right, y down, z forward); W = world (z up).
+// The sensor's pose X_WC is known to the robot (its extrinsic calibration), as on a real platform.
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "render/intrinsics.h"
+
+namespace crowdbench::render {
+
+struct SensorFrame {
+  int index = 0;
+  double t_s = 0.0;
+  cv::Mat bgr;      ///< CV_8UC3, registered to depth (same camera).
+  cv::Mat depth_m;  ///< CV_32F planar depth (m), 0 = invalid.
+  cv::Mat invalid;  ///< CV_8U InvalidReason per pixel, 0 = valid.
+  Intrinsics intrinsics;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  /// Organised (width × height) XYZRGB cloud in C; NaN where depth is invalid.
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud;
+};
+
+/// Ground-truth images of the same frame (for scoring and export; never given to perception).
+struct TruthImages {
+  cv::Mat agent_index;    ///< CV_32S, index into TruthFrame::agents, -1 = scene/background.
+  cv::Mat ideal_depth_m;  ///< CV_32F noise-free planar depth (m).
+};
+
+/// Builds the organised cloud from depth and colour.
+void BuildCloud(const cv::Mat& depth_m, const cv::Mat& bgr, const Intrinsics& k,
+                pcl::PointCloud<pcl::PointXYZRGB>* cloud);
+
+}  // namespace crowdbench::render

@@ -1,0 +1,68 @@
+#pragma once
+// Scoring: the only place where perception output meets ground truth.
+//
+// Detections are matched one-to-one to ground-truth agents on the floor plane by an optimal
+// assignment (Hungarian method on Euclidean distance, pairs farther than match_radius_m are not
+// allowed). Which agents count:
+//   required — visibility ≥ min_visibility and visible_px ≥ min_visible_px: a miss is a FN;
+//   optional — seen a little (visible_px > 0) but not required: a match is neither TP nor FP;
+//   hidden   — not seen at all: never counted.
+// Detections are first matched to required agents; left-over detections may then match
+// optional agents (ignored); the rest are false positives.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "perception/output.h"
+#include "sim/ground_truth.h"
+
+namespace crowdbench::scoring {
+
+struct ScoringConfig {
+  double match_radius_m = 0.5;
+  double min_visibility = 0.25;
+  int min_visible_px = 150;
+};
+
+/// One matched pair.
+struct Match {
+  int detection = -1;  ///< Index into PerceptionOutput::detections.
+  int agent = -1;      ///< Index into TruthFrame::agents.
+  double error_m = 0;  ///< Floor distance.
+};
+
+struct FrameScore {
+  int frame = 0;
+  double t_s = 0;
+  int agents_total = 0;     ///< All agents in the world.
+  int agents_required = 0;  ///< Required (see above).
+  int agents_optional = 0;
+  int detections = 0;
+  int tp = 0, fp = 0, fn = 0, ignored = 0;
+  double mean_error_m = 0;  ///< Over TPs; 0 when none.
+  std::vector<Match> matches;         ///< TPs.
+  std::vector<int> missed_agents;     ///< FNs (agent indices).
+  std::vector<int> false_detections;  ///< FPs (detection indices).
+};
+
+/// Classification of an agent under `config`: 2 required, 1 optional, 0 hidden.
+int AgentRequirement(const sim::AgentTruth& agent, const ScoringConfig& config);
+
+/// Optimal one-to-one assignment minimising the summed cost; cost[i][j] > max_cost = forbidden.
+/// @return for each row the assigned column or -1.
+std::vector<int> AssignMinCost(const std::vector<std::vector<double>>& cost, double max_cost);
+
+FrameScore ScoreFrame(const sim::TruthFrame& truth, const perception::PerceptionOutput& output,
+                      const ScoringConfig& config);
+
+struct Summary {
+  int frames = 0;
+  int tp = 0, fp = 0, fn = 0, ignored = 0;
+  double recall = 0, precision = 0, f1 = 0;  ///< Micro-averaged over frames (0/0 → 1).
+  double mean_error_m = 0, median_error_m = 0, rmse_m = 0, p95_error_m = 0;
+};
+
+Summary Summarise(const std::vector<FrameScore>& frames);
+
+}  // namespace crowdbench::scoring

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# CrowdBench set-up: installs the Debian 12 packages the bench needs (only those missing) and
+# configures and builds it in ./build. Idempotent; quiet when everything is already there.
+#   bash scripts/setup.sh            install + build
+#   bash scripts/setup.sh --no-build install only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  # toolchain
+  cmake g++ make pkg-config
+  # simulation and rendering: MuJoCo 2.2.2, headless EGL through Mesa (llvmpipe on the CPU)
+  libmujoco-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
+  # perception: Eigen, OpenCV 4.6 (+ contrib), PCL 1.13
+  libeigen3-dev libopencv-dev libpcl-dev
+  # configuration, reports, command line
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  # tests and benchmarks
+  libgtest-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
+    SUDO=sudo
+  fi
+  echo "setup: installing ${#missing[@]} packages: ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq >/dev/null
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+[ "${1:-}" = "--no-build" ] && exit 0
+
+jobs=${CROWDBENCH_JOBS:-$(nproc 2>/dev/null || echo 2)}
+if [ ! -f build/CMakeCache.txt ]; then
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+fi
+log=build/build.log
+if [ -t 2 ]; then
+  # On a terminal, show cmake's progress line by line.
+  set +e
+  cmake --build build -j"$jobs" 2>&1 | tee "$log" | grep --line-buffered -E "^\[ *[0-9]+%\] Built" >&2
+  status=${PIPESTATUS[0]}
+  set -e
+  [ "$status" -eq 0 ] || { tail -40 "$log" >&2; echo "setup: build failed (log: $log)" >&2; exit 1; }
+else
+  cmake --build build -j"$jobs" >"$log" 2>&1 || { tail -40 "$log" >&2; echo "setup: build failed (log: $log)" >&2; exit 1; }
+fi

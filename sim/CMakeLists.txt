@@ -1,0 +1,3 @@
+crowdbench_add_library(sim
+  SOURCES world.cc
+  PUBLIC_DEPS mujoco::mujoco Eigen3::Eigen crowdbench::scenes crowdbench::crowds crowdbench::common)

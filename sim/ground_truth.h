@@ -1,0 +1,41 @@
+#pragma once
+// Exact ground truth of one frame: every agent in the world, whether or not the sensor sees it.
+// Positions and velocities come from the motion model (never from differencing); the image
+// fields (visible_px, unoccluded_px, visibility, box) are filled from the segmentation render
+// of the same frame by render::AnnotateVisibility. Definitions: docs/ground_truth.md.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace crowdbench::sim {
+
+/// Pixel box, inclusive corners; empty when x1 < x0.
+struct BoxPx {
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  bool empty() const { return x1 < x0 || y1 < y0; }
+};
+
+struct AgentTruth {
+  int id = 0;
+  std::string kind;   ///< "person", …
+  int group_id = -1;  ///< Motion model's group; -1 = alone.
+  Eigen::Vector2d p_W{0, 0};         ///< Footprint centre on the floor (m).
+  Eigen::Vector2d v_W{0, 0};         ///< Velocity on the floor (m/s).
+  Eigen::Vector3d head_W{0, 0, 0};   ///< Head centre (m).
+  Eigen::Vector3d centroid_W{0, 0, 0};  ///< Body centroid: on the vertical axis at half stature.
+  double centroid_depth_m = 0.0;     ///< Planar depth (camera z) of centroid_W; ≤ 0: behind.
+  int visible_px = 0;     ///< Pixels of the agent in the full segmentation render.
+  int unoccluded_px = 0;  ///< Pixels it would cover inside the image with nothing in front.
+  double visibility = 0.0;  ///< visible_px / unoccluded_px (0 when out of view).
+  bool truncated = false;   ///< The agent's silhouette may reach past the image border.
+  BoxPx box;                ///< Bounding box of the visible pixels.
+};
+
+struct TruthFrame {
+  int index = 0;
+  double t_s = 0.0;
+  std::vector<AgentTruth> agents;
+};
+
+}  // namespace crowdbench::sim

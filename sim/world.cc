@@ -1,0 +1,178 @@
+#include "sim/world.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <unordered_map>
+
+#include "common/error.h"
+#include "crowds/body.h"
+
+namespace crowdbench::sim {
+namespace {
+
+constexpr double kNearPlane_m = 0.05;  // near clip; closer surfaces are not rendered
+constexpr double kFarPlane_m = 60.0;
+constexpr double kDegToRad = M_PI / 180.0;
+
+// Camera axes in the world: forward, right and up.
+void CameraAxes(const CameraMount& c, Eigen::Vector3d* forward, Eigen::Vector3d* right,
+                Eigen::Vector3d* up) {
+  const double yaw = c.yaw_deg * kDegToRad, pitch = c.pitch_deg * kDegToRad;
+  *forward = Eigen::Vector3d(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                             std::sin(pitch));
+  *right = Eigen::Vector3d(std::sin(yaw), -std::cos(yaw), 0.0);
+  *up = right->cross(*forward);
+}
+
+}  // namespace
+
+Eigen::Isometry3d CameraMount::X_WC() const {
+  Eigen::Vector3d f, r, u;
+  CameraAxes(*this, &f, &r, &u);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear().col(0) = r;
+  X.linear().col(1) = -u;
+  X.linear().col(2) = f;
+  X.translation() = Eigen::Vector3d(position_m.x(), position_m.y(), height_m);
+  return X;
+}
+
+std::string BuildMjcf(const WorldConfig& c) {
+  CB_CHECK(c.camera.fovy_deg > 1.0 && c.camera.fovy_deg < 170.0,
+           "sensor.fovy_deg must lie in (1, 170), got " << c.camera.fovy_deg);
+  CB_CHECK(c.camera.width_px >= 16 && c.camera.height_px >= 16 && c.camera.width_px <= 4096 &&
+               c.camera.height_px <= 4096,
+           "sensor image size must lie in [16, 4096] px");
+  const scenes::MjcfFragments hall = scenes::HallMjcf(c.hall);
+  const double extent = scenes::HallExtent(c.hall);
+  const Eigen::Vector2d mid = 0.5 * (c.hall.min_m + c.hall.max_m);
+  Eigen::Vector3d f, r, u;
+  CameraAxes(c.camera, &f, &r, &u);
+  std::ostringstream x;
+  x.precision(9);
+  x << "<mujoco model=\"crowdbench\">\n"
+    << "<compiler angle=\"radian\"/>\n"
+    // Pinned: MuJoCo would otherwise derive extent from the geoms, and the depth
+    // linearisation (znear, zfar are relative to it) would change with the crowd.
+    << "<statistic extent=\"" << extent << "\" center=\"" << mid.x() << " " << mid.y()
+    << " 1\"/>\n"
+    << "<visual>\n"
+    << "  <global offwidth=\"" << c.camera.width_px << "\" offheight=\"" << c.camera.height_px
+    << "\"/>\n"
+    << "  <quality shadowsize=\"" << (c.hall.shadows ? 4096 : 0) << "\" offsamples=\""
+    << c.quality.offsamples << "\" numslices=\"" << c.quality.numslices << "\" numstacks=\""
+    << c.quality.numstacks << "\"/>\n"
+    << "  <map znear=\"" << kNearPlane_m / extent << "\" zfar=\"" << kFarPlane_m / extent
+    << "\"/>\n"
+    << "  <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.3 0.3 0.3\" specular=\"0 0 0\"/>\n"
+    << "</visual>\n"
+    << "<asset>\n"
+    << hall.assets << "</asset>\n"
+    << "<worldbody>\n"
+    << hall.worldbody << "<camera name=\"sensor\" pos=\"" << c.camera.position_m.x() << " "
+    << c.camera.position_m.y() << " " << c.camera.height_m << "\" xyaxes=\"" << r.x() << " "
+    << r.y() << " " << r.z() << " " << u.x() << " " << u.y() << " " << u.z() << "\" fovy=\""
+    << c.camera.fovy_deg << "\"/>\n"
+    << c.extra_worldbody;
+  for (const crowds::AgentSpec& a : c.agents) x << crowds::AgentBodyMjcf(a);
+  x << "</worldbody>\n</mujoco>\n";
+  return x.str();
+}
+
+World::World(const WorldConfig& config) : config_(config) {
+  InstallMujocoErrorHandlers();
+  std::unordered_map<int, int> seen;
+  for (size_t i = 0; i < config_.agents.size(); ++i) {
+    CB_CHECK(seen.emplace(config_.agents[i].id, static_cast<int>(i)).second,
+             "agent id " << config_.agents[i].id << " is used twice");
+  }
+  mjcf_ = BuildMjcf(config_);
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  CB_CHECK(mj_makeEmptyFileVFS(vfs.get(), "scene.xml", static_cast<int>(mjcf_.size())) == 0,
+           "MuJoCo VFS is full");
+  const int file = mj_findFileVFS(vfs.get(), "scene.xml");
+  std::memcpy(vfs->filedata[file], mjcf_.data(), mjcf_.size());
+  char err[1024] = "";
+  model_ = mj_loadXML("scene.xml", vfs.get(), err, sizeof err);
+  mj_deleteVFS(vfs.get());
+  CB_CHECK(model_ != nullptr, "cannot build the MuJoCo model: " << err);
+  data_ = mj_makeData(model_);
+  camera_id_ = mj_name2id(model_, mjOBJ_CAMERA, "sensor");
+
+  motion_ = std::make_unique<crowds::ScriptedPaths>(config_.agents);
+  std::unordered_map<int, int> root_agent;  // root body id → agent index
+  for (size_t i = 0; i < config_.agents.size(); ++i) {
+    const std::string name = "agent" + std::to_string(config_.agents[i].id);
+    const int body = mj_name2id(model_, mjOBJ_BODY, name.c_str());
+    CB_CHECK(body >= 0 && model_->body_mocapid[body] >= 0, "agent body " << name << " missing");
+    agent_mocap_.push_back(model_->body_mocapid[body]);
+    const int hip = mj_name2id(model_, mjOBJ_JOINT, (name + "_hip_l").c_str());
+    agent_qpos_.push_back(model_->jnt_qposadr[hip]);
+    root_agent[body] = static_cast<int>(i);
+  }
+  geom_agent_.assign(model_->ngeom, -1);
+  for (int g = 0; g < model_->ngeom; ++g) {
+    auto it = root_agent.find(model_->body_rootid[model_->geom_bodyid[g]]);
+    if (it != root_agent.end()) geom_agent_[g] = it->second;
+  }
+  WritePoses();
+}
+
+World::~World() {
+  if (data_) mj_deleteData(data_);
+  if (model_) mj_deleteModel(model_);
+}
+
+void World::Advance(double dt_s) {
+  motion_->Advance(dt_s);
+  WritePoses();
+}
+
+void World::WritePoses() {
+  const auto& states = motion_->states();
+  for (size_t i = 0; i < states.size(); ++i) {
+    const crowds::AgentState& s = states[i];
+    mjtNum* pos = data_->mocap_pos + 3 * agent_mocap_[i];
+    mjtNum* quat = data_->mocap_quat + 4 * agent_mocap_[i];
+    pos[0] = s.p_W.x();
+    pos[1] = s.p_W.y();
+    pos[2] = 0.0;
+    quat[0] = std::cos(0.5 * s.heading_rad);
+    quat[1] = 0.0;
+    quat[2] = 0.0;
+    quat[3] = std::sin(0.5 * s.heading_rad);
+    double angles[crowds::kPersonJoints];
+    crowds::GaitJointAngles(s, config_.agents[i].height_m, angles);
+    for (int j = 0; j < crowds::kPersonJoints; ++j) data_->qpos[agent_qpos_[i] + j] = angles[j];
+  }
+  data_->time = motion_->time_s();
+  mj_kinematics(model_, data_);
+  mj_camlight(model_, data_);
+}
+
+TruthFrame World::Truth(int frame_index) const {
+  TruthFrame t;
+  t.index = frame_index;
+  t.t_s = motion_->time_s();
+  const Eigen::Isometry3d X_CW = config_.camera.X_WC().inverse();
+  const auto& states = motion_->states();
+  for (size_t i = 0; i < states.size(); ++i) {
+    const crowds::AgentState& s = states[i];
+    const crowds::AgentSpec& spec = config_.agents[i];
+    AgentTruth a;
+    a.id = s.id;
+    a.kind = std::string(crowds::KindName(s.kind));
+    a.p_W = s.p_W;
+    a.v_W = s.v_W;
+    a.head_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::HeadHeight(spec.height_m));
+    a.centroid_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::CentroidHeight(spec.height_m));
+    a.centroid_depth_m = (X_CW * a.centroid_W).z();
+    t.agents.push_back(std::move(a));
+  }
+  return t;
+}
+
+}  // namespace crowdbench::sim

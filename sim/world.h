@@ -1,0 +1,96 @@
+#pragma once
+// The simulated world: one MuJoCo model built from the hall, the agents and the sensor mount.
+//
+// Inputs: WorldConfig (fixed at construction). State: mjData, the motion model's time.
+// Outputs per step: agent states, mocap poses and joint angles written into mjData with
+// kinematics run (ready for rendering), and the kinematic ground truth (TruthFrame).
+// MuJoCo 2.2.2 has no model-editing API, so the MJCF is generated as text and loaded from a VFS.
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "crowds/agent.h"
+#include "crowds/motion.h"
+#include "scenes/hall.h"
+#include "sim/ground_truth.h"
+
+namespace crowdbench::sim {
+
+/// Where the sensor sits. Yaw 0 looks along +x; pitch < 0 looks down.
+struct CameraMount {
+  Eigen::Vector2d position_m{0.0, 0.0};
+  double height_m = 1.2;
+  double yaw_deg = 0.0;
+  double pitch_deg = -10.0;
+  double fovy_deg = 45.6;  ///< Kinect v1: fy ≈ 571 px at 480 rows.
+  int width_px = 640;
+  int height_px = 480;
+
+  /// Pose of the optical frame C (x right, y down, z forward) in the world.
+  Eigen::Isometry3d X_WC() const;
+};
+
+/// Renderer tessellation and sampling, baked into the model's <visual><quality>.
+/// The defaults trade curvature for speed on a CPU rasteriser (MuJoCo defaults: 4, 28, 16).
+struct RenderQuality {
+  int offsamples = 0;
+  int numslices = 12;
+  int numstacks = 6;
+};
+
+struct WorldConfig {
+  scenes::HallConfig hall;
+  std::vector<crowds::AgentSpec> agents;
+  CameraMount camera;
+  RenderQuality quality;
+  /// Extra <worldbody> MJCF (calibration targets in tests and sensor checks).
+  std::string extra_worldbody;
+};
+
+class World {
+ public:
+  /// @throws Error if the MJCF does not load (the message carries MuJoCo's).
+  explicit World(const WorldConfig& config);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const mjModel* model() const { return model_; }
+  mjData* data() { return data_; }
+  const std::string& mjcf() const { return mjcf_; }
+  int camera_id() const { return camera_id_; }
+  const CameraMount& camera() const { return config_.camera; }
+  double time_s() const { return motion_->time_s(); }
+
+  /// Advances the crowd by dt_s and updates the model's poses and kinematics.
+  void Advance(double dt_s);
+
+  const std::vector<crowds::AgentSpec>& agent_specs() const { return config_.agents; }
+  const std::vector<crowds::AgentState>& agent_states() const { return motion_->states(); }
+  /// Index into agent_states() of the agent owning `geom_id`, or -1 for the static scene.
+  int AgentOfGeom(int geom_id) const { return geom_agent_[geom_id]; }
+
+  /// Kinematic ground truth of the current instant (image fields left empty).
+  TruthFrame Truth(int frame_index) const;
+
+ private:
+  void WritePoses();
+  WorldConfig config_;
+  std::string mjcf_;
+  mjModel* model_ = nullptr;
+  mjData* data_ = nullptr;
+  int camera_id_ = -1;
+  std::unique_ptr<crowds::MotionModel> motion_;
+  std::vector<int> agent_mocap_;      // per agent: mocap index
+  std::vector<int> agent_qpos_;       // per agent: first qpos address of its joints
+  std::vector<int> geom_agent_;       // per geom: agent index or -1
+};
+
+/// The MJCF text of a world, for inspection (`crowdbench run` writes it as scene.xml).
+std::string BuildMjcf(const WorldConfig& config);
+
+}  // namespace crowdbench::sim

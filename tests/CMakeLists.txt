@@ -1,0 +1,12 @@
+crowdbench_add_test(motion_test SOURCES crowds/motion_test.cc DEPS crowdbench::crowds)
+crowdbench_add_test(score_test SOURCES scoring/score_test.cc DEPS crowdbench::scoring)
+crowdbench_add_test(depth_sensor_test SOURCES render/depth_sensor_test.cc DEPS crowdbench::render)
+crowdbench_add_test(renderer_test SOURCES render/renderer_test.cc DEPS crowdbench::render)
+crowdbench_add_test(scenario_test SOURCES apps/scenario_test.cc DEPS crowdbench::apps)
+crowdbench_add_test(cli_test SOURCES apps/cli_test.cc DEPS crowdbench::common)
+target_compile_definitions(cli_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
+add_dependencies(cli_test crowdbench)
+crowdbench_add_test(scenario_runs_test SOURCES scenarios/scenario_runs_test.cc DEPS crowdbench::apps
+                    LABEL scenario)
+crowdbench_add_test(euclidean_clusters_test SOURCES perception/euclidean_clusters_test.cc
+                    DEPS crowdbench::perception)

@@ -1,0 +1,94 @@
+// The command line as a user meets it: bad input gives one clear line and a non-zero exit, and
+// nothing already written is lost.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "common/files.h"
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;  // stdout + stderr
+};
+
+Result Crowdbench(const std::string& args) {
+  const std::string cmd = std::string(CROWDBENCH_BINARY) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+TEST(CliTest, UnknownKeyNamesFileLineAndKey) {
+  const Result r = Crowdbench("validate tests/data/scenarios/cli_unknown_key.yaml");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("cli_unknown_key.yaml:5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sensor.hieght_m"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unknown key"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, NegativeSpeedIsOutOfRange) {
+  const Result r = Crowdbench("run tests/data/scenarios/cli_negative_speed.yaml --out /tmp/crowdbench_never");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("agents[0].speed_mps"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists("/tmp/crowdbench_never"));
+}
+
+TEST(CliTest, MissingFileAndMalformedYaml) {
+  Result r = Crowdbench("run tests/data/scenarios/no_such_file.yaml");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("cannot read tests/data/scenarios/no_such_file.yaml"), std::string::npos)
+      << r.out;
+  r = Crowdbench("validate tests/data/scenarios/cli_malformed.yaml");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("cli_malformed.yaml:"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, ExistingOutputFolderIsKeptWithoutForce) {
+  const fs::path dir = fs::temp_directory_path() / "crowdbench_cli_existing";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  crowdbench::WriteFileAtomic(dir / "report.json", "precious\n");
+  Result r = Crowdbench("run --frames 2 --out " + dir.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("already exists"), std::string::npos) << r.out;
+  EXPECT_EQ(crowdbench::ReadFile(dir / "report.json"), "precious\n");
+  r = Crowdbench("run --frames 2 --force --out " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(crowdbench::ReadFile(dir / "report.json").find("\"methods\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "frames.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(CliTest, HelpAndValidate) {
+  Result r = Crowdbench("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("run"), std::string::npos);
+  EXPECT_NE(r.out.find("validate"), std::string::npos);
+  r = Crowdbench("validate configs/default.yaml");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("valid"), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,467 @@
+// Scenario files: the schema of docs/scenario.md, its error messages and the seed-derived parts.
+// Runs with the repository root as working directory (configs/, tests/data/ are relative).
+
+#include "apps/scenario.h"
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <string>
+
+#include "common/error.h"
+#include "common/files.h"
+#include "common/rng.h"
+
+namespace crowdbench::apps {
+namespace {
+
+constexpr const char* kSource = "t.yaml";
+
+/// The message ParseScenario throws for `yaml`; a test failure (and "") when it does not throw.
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    ParseScenario(yaml, kSource);
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
+    return message;
+  }
+  ADD_FAILURE() << "no error for:\n" << yaml;
+  return "";
+}
+
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+#define EXPECT_CONTAINS(text, part) \
+  EXPECT_TRUE(Contains(text, part)) << "expected \"" << (part) << "\" in: " << (text)
+
+void ExpectSameVec(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const std::string& what) {
+  EXPECT_EQ(a.x(), b.x()) << what;
+  EXPECT_EQ(a.y(), b.y()) << what;
+}
+
+void ExpectSameAgent(const crowds::AgentSpec& a, const crowds::AgentSpec& b) {
+  const std::string what = "agent " + std::to_string(a.id);
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.kind, b.kind) << what;
+  ASSERT_EQ(a.path_m.size(), b.path_m.size()) << what;
+  for (size_t i = 0; i < a.path_m.size(); ++i) ExpectSameVec(a.path_m[i], b.path_m[i], what);
+  EXPECT_EQ(a.speed_mps, b.speed_mps) << what;
+  EXPECT_EQ(a.start_time_s, b.start_time_s) << what;
+  EXPECT_EQ(a.end, b.end) << what;
+  EXPECT_EQ(a.height_m, b.height_m) << what;
+  EXPECT_EQ(a.appearance.shirt_rgb, b.appearance.shirt_rgb) << what;
+  EXPECT_EQ(a.appearance.trousers_rgb, b.appearance.trousers_rgb) << what;
+  EXPECT_EQ(a.appearance.skin_rgb, b.appearance.skin_rgb) << what;
+}
+
+/// Field-by-field equality of everything but `source`.
+void ExpectSameScenario(const Scenario& a, const Scenario& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.duration_s, b.duration_s);
+  EXPECT_EQ(a.frame_rate_hz, b.frame_rate_hz);
+  const scenes::HallConfig &ha = a.world.hall, &hb = b.world.hall;
+  ExpectSameVec(ha.min_m, hb.min_m, "hall.min_m");
+  ExpectSameVec(ha.max_m, hb.max_m, "hall.max_m");
+  EXPECT_EQ(ha.wall_height_m, hb.wall_height_m);
+  EXPECT_EQ(ha.wall_thickness_m, hb.wall_thickness_m);
+  EXPECT_EQ(ha.shadows, hb.shadows);
+  ASSERT_EQ(ha.pillars.size(), hb.pillars.size());
+  for (size_t i = 0; i < ha.pillars.size(); ++i) {
+    ExpectSameVec(ha.pillars[i].center_m, hb.pillars[i].center_m, "pillar");
+    EXPECT_EQ(ha.pillars[i].radius_m, hb.pillars[i].radius_m);
+  }
+  ASSERT_EQ(a.world.agents.size(), b.world.agents.size());
+  for (size_t i = 0; i < a.world.agents.size(); ++i) {
+    ExpectSameAgent(a.world.agents[i], b.world.agents[i]);
+  }
+  const sim::CameraMount &ca = a.world.camera, &cb = b.world.camera;
+  ExpectSameVec(ca.position_m, cb.position_m, "camera.position_m");
+  EXPECT_EQ(ca.height_m, cb.height_m);
+  EXPECT_EQ(ca.yaw_deg, cb.yaw_deg);
+  EXPECT_EQ(ca.pitch_deg, cb.pitch_deg);
+  EXPECT_EQ(ca.fovy_deg, cb.fovy_deg);
+  EXPECT_EQ(ca.width_px, cb.width_px);
+  EXPECT_EQ(ca.height_px, cb.height_px);
+  EXPECT_EQ(a.world.quality.offsamples, b.world.quality.offsamples);
+  EXPECT_EQ(a.world.quality.numslices, b.world.quality.numslices);
+  EXPECT_EQ(a.world.quality.numstacks, b.world.quality.numstacks);
+  EXPECT_EQ(a.world.extra_worldbody, b.world.extra_worldbody);
+  EXPECT_EQ(a.spawner.count, b.spawner.count);
+  ExpectSameVec(a.spawner.region_min_m, b.spawner.region_min_m, "spawner.region_min_m");
+  ExpectSameVec(a.spawner.region_max_m, b.spawner.region_max_m, "spawner.region_max_m");
+  EXPECT_EQ(a.spawner.speed_mean_mps, b.spawner.speed_mean_mps);
+  EXPECT_EQ(a.spawner.speed_sd_mps, b.spawner.speed_sd_mps);
+  EXPECT_EQ(a.spawner.height_mean_m, b.spawner.height_mean_m);
+  EXPECT_EQ(a.spawner.height_sd_m, b.spawner.height_sd_m);
+  EXPECT_EQ(a.spawner.min_leg_m, b.spawner.min_leg_m);
+  EXPECT_EQ(a.spawner.first_id, b.spawner.first_id);
+  EXPECT_EQ(a.sensor.model, b.sensor.model);
+  EXPECT_EQ(a.sensor.seed, b.sensor.seed);
+  const render::KinectV1Config &ka = a.sensor.kinect_v1, &kb = b.sensor.kinect_v1;
+  EXPECT_EQ(ka.min_range_m, kb.min_range_m);
+  EXPECT_EQ(ka.max_range_m, kb.max_range_m);
+  EXPECT_EQ(ka.baseline_m, kb.baseline_m);
+  EXPECT_EQ(ka.disparity_step_px, kb.disparity_step_px);
+  EXPECT_EQ(ka.axial_noise, kb.axial_noise);
+  EXPECT_EQ(ka.quantisation, kb.quantisation);
+  EXPECT_EQ(a.methods, b.methods);
+  const perception::EuclideanClustersConfig &ea = a.euclidean_clusters, &eb = b.euclidean_clusters;
+  EXPECT_EQ(ea.max_range_m, eb.max_range_m);
+  EXPECT_EQ(ea.voxel_m, eb.voxel_m);
+  EXPECT_EQ(ea.min_point_height_m, eb.min_point_height_m);
+  EXPECT_EQ(ea.max_point_height_m, eb.max_point_height_m);
+  EXPECT_EQ(ea.cluster_tolerance_m, eb.cluster_tolerance_m);
+  EXPECT_EQ(ea.min_points, eb.min_points);
+  EXPECT_EQ(ea.merge_distance_m, eb.merge_distance_m);
+  EXPECT_EQ(ea.min_height_m, eb.min_height_m);
+  EXPECT_EQ(ea.max_height_m, eb.max_height_m);
+  EXPECT_EQ(ea.max_footprint_m, eb.max_footprint_m);
+  EXPECT_EQ(ea.ground.distance_threshold_m, eb.ground.distance_threshold_m);
+  EXPECT_EQ(ea.ground.max_tilt_deg, eb.ground.max_tilt_deg);
+  EXPECT_EQ(ea.ground.max_iterations, eb.ground.max_iterations);
+  EXPECT_EQ(ea.ground.min_inlier_fraction, eb.ground.min_inlier_fraction);
+  EXPECT_EQ(a.scoring.match_radius_m, b.scoring.match_radius_m);
+  EXPECT_EQ(a.scoring.min_visibility, b.scoring.min_visibility);
+  EXPECT_EQ(a.scoring.min_visible_px, b.scoring.min_visible_px);
+  EXPECT_EQ(a.save_frames, b.save_frames);
+  EXPECT_EQ(a.visibility, b.visibility);
+}
+
+TEST(ScenarioTest, DefaultIsConfigsDefaultYaml) {
+  const std::string file_text = ReadFile("configs/default.yaml");
+  EXPECT_EQ(DefaultScenarioYaml(), file_text);
+  const Scenario built_in = DefaultScenario();
+  const Scenario from_file = ParseScenario(file_text, "configs/default.yaml");
+  EXPECT_EQ(built_in.source, "<built-in default>");
+  EXPECT_EQ(from_file.source, "configs/default.yaml");
+  ExpectSameScenario(built_in, from_file);
+  ExpectSameScenario(LoadScenarioFile("configs/default.yaml"), from_file);
+
+  // A few values as the file states them, so that "both wrong the same way" fails too.
+  EXPECT_EQ(built_in.name, "default");
+  EXPECT_EQ(built_in.seed, 7u);
+  EXPECT_EQ(built_in.duration_s, 4.0);
+  EXPECT_EQ(built_in.frame_rate_hz, 15.0);
+  EXPECT_EQ(built_in.world.hall.min_m, Eigen::Vector2d(-2.0, -8.0));
+  ASSERT_EQ(built_in.world.hall.pillars.size(), 1u);
+  EXPECT_EQ(built_in.world.hall.pillars[0].center_m, Eigen::Vector2d(4.0, 0.8));
+  EXPECT_EQ(built_in.sensor.model, render::DepthModel::kKinectV1);
+  EXPECT_EQ(built_in.sensor.seed, StreamSeed(7, "sensor"));
+  EXPECT_EQ(built_in.world.camera.pitch_deg, -8.0);
+  ASSERT_EQ(built_in.world.agents.size(), 8u);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(built_in.world.agents[i].id, i + 1);
+  EXPECT_EQ(built_in.world.agents[2].end, crowds::PathEnd::kBounce);
+  EXPECT_EQ(built_in.world.agents[5].start_time_s, 0.5);
+  EXPECT_EQ(built_in.world.agents[6].path_m.size(), 1u);
+  EXPECT_EQ(built_in.world.agents[6].speed_mps, crowds::AgentSpec{}.speed_mps);
+  EXPECT_EQ(built_in.methods, std::vector<std::string>{"euclidean_clusters"});
+  EXPECT_EQ(built_in.euclidean_clusters.cluster_tolerance_m, 0.06);
+  EXPECT_EQ(built_in.scoring.min_visible_px, 150);
+  EXPECT_EQ(built_in.frame_count(), 60);
+}
+
+TEST(ScenarioTest, MissingKeysTakeStructDefaults) {
+  Scenario expected;
+  expected.sensor.seed = StreamSeed(expected.seed, "sensor");
+  for (const char* text : {"", "# nothing but a comment\n", "{}", "scene:\nsensor: {}\n"}) {
+    SCOPED_TRACE(text);
+    const Scenario s = ParseScenario(text, kSource);
+    ExpectSameScenario(s, expected);
+    EXPECT_EQ(s.source, kSource);
+  }
+}
+
+TEST(ScenarioTest, FrameCount) {
+  Scenario s;
+  s.duration_s = 4.0;
+  s.frame_rate_hz = 15.0;
+  EXPECT_EQ(s.frame_count(), 60);
+  s.duration_s = 0.7;  // 0.7 * 30 = 20.999999999999996 in doubles
+  s.frame_rate_hz = 30.0;
+  EXPECT_EQ(s.frame_count(), 21);
+  s.duration_s = 1.0;
+  s.frame_rate_hz = 2.5;
+  EXPECT_EQ(s.frame_count(), 2);
+  s.duration_s = 0.01;  // less than one frame: still one
+  EXPECT_EQ(s.frame_count(), 1);
+  EXPECT_EQ(ParseScenario("duration_s: 2\nframe_rate_hz: 30\n", kSource).frame_count(), 60);
+}
+
+TEST(ScenarioTest, UnknownTopLevelKey) {
+  EXPECT_EQ(ErrorOf("name: x\nscenee: {}\n"),
+            "t.yaml:2:1: scenee: unknown key (allowed: name, seed, duration_s, frame_rate_hz, "
+            "scene, sensor, agents, spawner, render, perception, scoring, outputs, ground_truth)");
+}
+
+TEST(ScenarioTest, UnknownNestedKey) {
+  const std::string e = ErrorOf("seed: 1\nsensor:\n  kinect_v1:\n    max_rang_m: 5\n");
+  EXPECT_CONTAINS(e, "t.yaml:4:5: sensor.kinect_v1.max_rang_m: unknown key (allowed: ");
+  EXPECT_CONTAINS(e, "min_range_m, max_range_m, baseline_m, disparity_step_px, axial_noise, "
+                     "quantisation)");
+
+  const std::string g = ErrorOf("perception:\n  euclidean_clusters:\n    ground: {tilt: 3}\n");
+  EXPECT_CONTAINS(g, "t.yaml:3:14: perception.euclidean_clusters.ground.tilt: unknown key");
+
+  // In a list, from a file: the path as given, the list index, the line.
+  try {
+    LoadScenarioFile("tests/data/scenarios/unknown_nested_key.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& err) {
+    const std::string m = err.what();
+    EXPECT_CONTAINS(m, "tests/data/scenarios/unknown_nested_key.yaml:7:5: agents[1].sped_mps: "
+                       "unknown key (allowed: id, kind, path_m, speed_mps, start_time_s, end, "
+                       "height_m, appearance)");
+  }
+}
+
+TEST(ScenarioTest, DuplicateKey) {
+  const std::string e = ErrorOf("seed: 1\nname: a\nseed: 2\n");
+  EXPECT_CONTAINS(e, "t.yaml:3:1: seed: duplicate key (first given at line 1)");
+}
+
+TEST(ScenarioTest, NegativeSpeedIsOutOfRange) {
+  const std::string e =
+      ErrorOf("agents:\n  - {id: 1, path_m: [[0, 0], [1, 0]], speed_mps: -1}\n");
+  EXPECT_CONTAINS(e, "t.yaml:2:50: agents[0].speed_mps: -1 is out of range [0, 3]");
+}
+
+TEST(ScenarioTest, OtherRangesAndCrossChecks) {
+  EXPECT_CONTAINS(ErrorOf("duration_s: 0\n"), "duration_s: 0 is out of range (0, 3600]");
+  EXPECT_CONTAINS(ErrorOf("frame_rate_hz: 121\n"), "frame_rate_hz: 121 is out of range (0, 120]");
+  EXPECT_CONTAINS(ErrorOf("seed: -1\n"), "seed: -1 is out of range [0, 18446744073709551615]");
+  EXPECT_EQ(ParseScenario("seed: 18446744073709551615\n", kSource).seed, UINT64_MAX);
+  EXPECT_CONTAINS(ErrorOf("sensor: {width_px: 8}\n"), "sensor.width_px: 8 is out of range [16, 4096]");
+  EXPECT_CONTAINS(ErrorOf("sensor: {pitch_deg: -90}\n"), "sensor.pitch_deg: -90 is out of range");
+  EXPECT_CONTAINS(ErrorOf("scoring: {min_visibility: 1.5}\n"),
+                  "scoring.min_visibility: 1.5 is out of range [0, 1]");
+  EXPECT_CONTAINS(ErrorOf("render: {numslices: 2}\n"), "render.numslices: 2 is out of range [4, 64]");
+  EXPECT_CONTAINS(ErrorOf("agents: [{path_m: [[0, 0]], appearance: {skin_rgb: [1, 0.5, 2]}}]\n"),
+                  "agents[0].appearance.skin_rgb[2]: 2 is out of range [0, 1]");
+  EXPECT_CONTAINS(ErrorOf("sensor:\n  kinect_v1: {min_range_m: 2, max_range_m: 1}\n"),
+                  "t.yaml:2:44: sensor.kinect_v1.max_range_m: 1 must be greater than min_range_m");
+  EXPECT_CONTAINS(ErrorOf("scene:\n  hall: {min_m: [0, 0], max_m: [10, 0.2]}\n"),
+                  "scene.hall.max_m: max_m must exceed min_m by at least 0.5 m");
+  EXPECT_CONTAINS(ErrorOf("scene:\n  pillars:\n    - {center_m: [30, 0]}\n"),
+                  "t.yaml:3:18: scene.pillars[0].center_m: centre [30, 0] lies outside the hall");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - path_m: [[1, 1], [1, 1]]\n"),
+                  "t.yaml:2:22: agents[0].path_m[1]: [1, 1] repeats the point before it");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - path_m: []\n"), "agents[0].path_m: needs at least one");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {id: 1}\n"), "t.yaml:2:5: agents[0]: path_m is required");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], end: wrap}\n"),
+                  "agents[0].end: unknown value \"wrap\" (allowed: stop, loop, bounce)");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], kind: robot}\n"),
+                  "agents[0].kind: unknown value \"robot\" (allowed: person)");
+  EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),
+                  "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, ideal)");
+  EXPECT_CONTAINS(ErrorOf("perception: {methods: [hog]}\n"),
+                  "perception.methods[0]: unknown method \"hog\" (allowed: euclidean_clusters)");
+  EXPECT_CONTAINS(ErrorOf("spawner: {count: 3, region_min_m: [0, 0], region_max_m: [1, 1]}\n"),
+                  "t.yaml:1:10: spawner.min_leg_m: 2 (the default) is too long for the region: at most 3/4 of its diagonal, 1.06 m");
+  EXPECT_CONTAINS(ErrorOf("a: 1\n---\nb: 2\n"), "t.yaml:3:1: a scenario holds one YAML document");
+
+  // An empty method list is allowed, and the model switch works.
+  const Scenario s = ParseScenario("perception: {methods: []}\nsensor: {model: ideal}\n", kSource);
+  EXPECT_TRUE(s.methods.empty());
+  EXPECT_EQ(s.sensor.model, render::DepthModel::kIdeal);
+}
+
+TEST(ScenarioTest, WrongTypesNameTheExpectedType) {
+  EXPECT_CONTAINS(ErrorOf("duration_s: long\n"),
+                  "t.yaml:1:13: duration_s: expected a number, got \"long\"");
+  EXPECT_CONTAINS(ErrorOf("duration_s: \"4\"\n"),
+                  "duration_s: expected a number, got the quoted string \"4\"");
+  EXPECT_CONTAINS(ErrorOf("agents: {id: 1}\n"), "t.yaml:1:9: agents: expected a list of agents, "
+                                                "got a map");
+  EXPECT_CONTAINS(ErrorOf("scene: [1, 2]\n"), "scene: expected a map (keys: hall, pillars), got "
+                                              "a list");
+  EXPECT_CONTAINS(ErrorOf("sensor: {width_px: 640.5}\n"),
+                  "sensor.width_px: expected an integer, got 640.5");
+  EXPECT_CONTAINS(ErrorOf("seed: 1.5\n"), "seed: expected a non-negative integer, got 1.5");
+  EXPECT_CONTAINS(ErrorOf("outputs: {save_frames: yes}\n"),
+                  "outputs.save_frames: expected a boolean (true or false), got \"yes\"");
+  EXPECT_CONTAINS(ErrorOf("ground_truth: {visibility: 1}\n"),
+                  "ground_truth.visibility: expected a boolean (true or false), got 1");
+  EXPECT_CONTAINS(ErrorOf("scene:\n  hall: {min_m: [0, 0, 0]}\n"),
+                  "scene.hall.min_m: expected [x, y] (a list of 2 numbers), got a list of 3 items");
+  EXPECT_CONTAINS(ErrorOf("sensor: {position_m: 3}\n"),
+                  "sensor.position_m: expected [x, y] (a list of 2 numbers), got 3");
+  EXPECT_CONTAINS(ErrorOf("name: [a]\n"), "name: expected a string, got a list");
+  EXPECT_CONTAINS(ErrorOf("- 1\n- 2\n"), "t.yaml:1:1: expected a map (keys: name, seed,");
+  EXPECT_CONTAINS(ErrorOf("duration_s:\n"), "t.yaml:1:1: duration_s: expected a number, got "
+                                            "nothing (null)");
+}
+
+TEST(ScenarioTest, YamlSyntaxErrorGivesFileAndLine) {
+  const std::string e = ErrorOf("name: x\nagents: [1, 2\nseed: 3\n");
+  EXPECT_EQ(e.rfind("t.yaml:3:", 0), 0u) << e;
+  EXPECT_CONTAINS(e, "YAML syntax error: end of sequence flow not found");
+
+  try {
+    LoadScenarioFile("tests/data/scenarios/syntax_error.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& err) {
+    const std::string m = err.what();
+    EXPECT_EQ(m.rfind("tests/data/scenarios/syntax_error.yaml:5:", 0), 0u) << m;
+    EXPECT_CONTAINS(m, "YAML syntax error: ");
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
+TEST(ScenarioTest, MissingFile) {
+  try {
+    LoadScenarioFile("tests/data/scenarios/no_such_scenario.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& err) {
+    EXPECT_STREQ(err.what(), "cannot read tests/data/scenarios/no_such_scenario.yaml: no such file");
+  }
+}
+
+TEST(ScenarioTest, DuplicateIdsNameBothAgents) {
+  const std::string e = ErrorOf(
+      "agents:\n"
+      "  - {id: 3, path_m: [[0, 0]]}\n"
+      "  - {id: 4, path_m: [[1, 0]]}\n"
+      "  - {id: 3, path_m: [[2, 0]]}\n");
+  EXPECT_CONTAINS(e, "t.yaml:4:10: agents[2].id: 3 is already the id of agents[0] (line 2)");
+
+  // An implicit id (index + 1) collides too.
+  const std::string f = ErrorOf(
+      "agents:\n"
+      "  - {id: 2, path_m: [[0, 0]]}\n"
+      "  - {path_m: [[1, 0]]}\n");
+  EXPECT_CONTAINS(f, "t.yaml:3:5: agents[1].id: 2 (list index + 1, as id is not given) is already "
+                     "the id of agents[0] (line 2)");
+
+  // Implicit ids are the index + 1.
+  const Scenario s = ParseScenario("agents: [{path_m: [[0, 0]]}, {path_m: [[1, 0]]}]\n", kSource);
+  ASSERT_EQ(s.world.agents.size(), 2u);
+  EXPECT_EQ(s.world.agents[0].id, 1);
+  EXPECT_EQ(s.world.agents[1].id, 2);
+}
+
+std::string SpawnerYaml(int seed) {
+  return "seed: " + std::to_string(seed) +
+         "\n"
+         "agents: [{id: 5, path_m: [[0, 0]]}]\n"
+         "spawner:\n"
+         "  count: 6\n"
+         "  region_min_m: [0, -3]\n"
+         "  region_max_m: [8, 3]\n"
+         "  first_id: 100\n";
+}
+
+TEST(ScenarioTest, SpawnerAppendsAgentsDeterministically) {
+  const Scenario a = ParseScenario(SpawnerYaml(11), kSource);
+  ASSERT_EQ(a.world.agents.size(), 7u);
+  EXPECT_EQ(a.world.agents[0].id, 5);
+  EXPECT_EQ(a.spawner.count, 6);
+  for (int i = 0; i < 6; ++i) {
+    const crowds::AgentSpec& s = a.world.agents[1 + i];
+    EXPECT_EQ(s.id, 100 + i);
+    ASSERT_EQ(s.path_m.size(), 2u);
+    EXPECT_GE(s.path_m[0].x(), 0.0);
+    EXPECT_LE(s.path_m[0].x(), 8.0);
+  }
+  // The spawner's own stream: what SpawnAgents gives for the "spawner" stream of seed 11.
+  const std::vector<crowds::AgentSpec> direct =
+      crowds::SpawnAgents(a.spawner, StreamSeed(11, "spawner"));
+  for (int i = 0; i < 6; ++i) ExpectSameAgent(a.world.agents[1 + i], direct[i]);
+
+  ExpectSameScenario(ParseScenario(SpawnerYaml(11), kSource), a);
+  const Scenario b = ParseScenario(SpawnerYaml(12), kSource);
+  ASSERT_EQ(b.world.agents.size(), 7u);
+  int differing = 0;
+  for (int i = 1; i < 7; ++i) {
+    differing += a.world.agents[i].path_m[0] != b.world.agents[i].path_m[0];
+  }
+  EXPECT_EQ(differing, 6);
+
+  // Without a spawner section, or with count 0, nothing is spawned.
+  EXPECT_EQ(ParseScenario("spawner: {count: 0}\n", kSource).world.agents.size(), 0u);
+}
+
+TEST(ScenarioTest, SpawnedIdsMustNotCollide) {
+  const std::string e = ErrorOf(
+      "agents:\n"
+      "  - {id: 102, path_m: [[0, 0]]}\n"
+      "spawner: {count: 6, first_id: 100}\n");
+  EXPECT_CONTAINS(e, "t.yaml:3:31: spawner.first_id: spawned ids 100 to 105 include the id 102 of "
+                     "agents[0] (line 2)");
+  // With first_id left at its default (1000), the spawner section is pointed at.
+  const std::string f = ErrorOf(
+      "agents:\n"
+      "  - {id: 1001, path_m: [[0, 0]]}\n"
+      "spawner: {count: 2}\n");
+  EXPECT_CONTAINS(f, "t.yaml:3:10: spawner.first_id: spawned ids 1000 to 1001 include the id 1001");
+}
+
+TEST(ScenarioTest, AppearanceDependsOnlyOnSeedAndId) {
+  const Scenario a = ParseScenario(
+      "seed: 21\nagents:\n"
+      "  - {id: 4, path_m: [[0, 0]]}\n"
+      "  - {id: 9, path_m: [[1, 0]]}\n",
+      kSource);
+  // Same seed and ids, other order, other fields, and an agent in front.
+  const Scenario b = ParseScenario(
+      "seed: 21\nname: other\nagents:\n"
+      "  - {id: 1, path_m: [[5, 5]]}\n"
+      "  - {id: 9, path_m: [[3, 0], [4, 0]], speed_mps: 2, height_m: 1.5}\n"
+      "  - {id: 4, path_m: [[7, 1]], end: loop}\n",
+      kSource);
+  const Scenario c = ParseScenario("seed: 22\nagents: [{id: 4, path_m: [[0, 0]]}]\n", kSource);
+  const crowds::Appearance& a4 = a.world.agents[0].appearance;
+  const crowds::Appearance& a9 = a.world.agents[1].appearance;
+  EXPECT_EQ(a4.shirt_rgb, b.world.agents[2].appearance.shirt_rgb);
+  EXPECT_EQ(a4.trousers_rgb, b.world.agents[2].appearance.trousers_rgb);
+  EXPECT_EQ(a4.skin_rgb, b.world.agents[2].appearance.skin_rgb);
+  EXPECT_EQ(a9.shirt_rgb, b.world.agents[1].appearance.shirt_rgb);
+  EXPECT_NE(a4.shirt_rgb, a9.shirt_rgb);                            // other id
+  EXPECT_NE(a4.shirt_rgb, c.world.agents[0].appearance.shirt_rgb);  // other seed
+
+  // The documented stream.
+  Rng rng(StreamSeed(21, "appearance") ^ Mix64(4));
+  const crowds::Appearance expected = crowds::RandomAppearance(rng);
+  EXPECT_EQ(a4.shirt_rgb, expected.shirt_rgb);
+  EXPECT_EQ(a4.trousers_rgb, expected.trousers_rgb);
+
+  // Given colours replace the drawn ones; colours left out stay as drawn.
+  const Scenario d = ParseScenario(
+      "seed: 21\nagents:\n"
+      "  - {id: 4, path_m: [[0, 0]], appearance: {shirt_rgb: [1, 0, 0.5]}}\n",
+      kSource);
+  EXPECT_EQ(d.world.agents[0].appearance.shirt_rgb, Eigen::Vector3f(1.0f, 0.0f, 0.5f));
+  EXPECT_EQ(d.world.agents[0].appearance.trousers_rgb, expected.trousers_rgb);
+  EXPECT_EQ(d.world.agents[0].appearance.skin_rgb, expected.skin_rgb);
+}
+
+TEST(ScenarioTest, SeedOverrideThroughEmitter) {
+  // What the CLI does for --seed: edit the node, emit, parse again.
+  YAML::Node root = YAML::Load(DefaultScenarioYaml());
+  root["seed"] = 99;
+  YAML::Emitter out;
+  out << root;
+  ASSERT_TRUE(out.good()) << out.GetLastError();
+  const Scenario s = ParseScenario(out.c_str(), "<default, --seed 99>");
+  const Scenario d = DefaultScenario();
+  EXPECT_EQ(s.seed, 99u);
+  EXPECT_EQ(s.sensor.seed, StreamSeed(99, "sensor"));
+  ASSERT_EQ(s.world.agents.size(), d.world.agents.size());
+  EXPECT_EQ(s.world.agents[0].path_m, d.world.agents[0].path_m);
+  EXPECT_NE(s.world.agents[0].appearance.shirt_rgb, d.world.agents[0].appearance.shirt_rgb);
+  EXPECT_EQ(s.euclidean_clusters.voxel_m, d.euclidean_clusters.voxel_m);
+  EXPECT_EQ(s.world.hall.pillars.size(), d.world.hall.pillars.size());
+
+  // The checks still apply to emitted text.
+  root["scenee"] = 1;
+  YAML::Emitter bad;
+  bad << root;
+  EXPECT_CONTAINS(ErrorOf(bad.c_str()), "scenee: unknown key");
+}
+
+}  // namespace
+}  // namespace crowdbench::apps

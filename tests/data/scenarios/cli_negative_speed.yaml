@@ -1,0 +1,3 @@
+name: bad_speed
+agents:
+  - {id: 1, path_m: [[2, 0], [3, 0]], speed_mps: -1.0}

@@ -1,0 +1,118 @@
+#include "scoring/score.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "common/rng.h"
+
+namespace crowdbench::scoring {
+namespace {
+
+sim::AgentTruth Agent(int id, double x, double y, int visible_px, double visibility) {
+  sim::AgentTruth a;
+  a.id = id;
+  a.p_W = {x, y};
+  a.visible_px = visible_px;
+  a.unoccluded_px = visibility > 0 ? static_cast<int>(visible_px / visibility) : 1000;
+  a.visibility = visibility;
+  return a;
+}
+
+perception::Detection Det(double x, double y) {
+  perception::Detection d;
+  d.p_W = {x, y};
+  return d;
+}
+
+TEST(AssignMinCostTest, MatchesBruteForceOnRandomMatrices) {
+  Rng rng(5);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int rows = 1 + static_cast<int>(rng.Uniform() * 5);
+    const int cols = 1 + static_cast<int>(rng.Uniform() * 5);
+    std::vector<std::vector<double>> cost(rows, std::vector<double>(cols));
+    for (auto& r : cost)
+      for (double& c : r) c = rng.Uniform(0, 1.0);
+    const double max_cost = 0.6;
+    const auto got = AssignMinCost(cost, max_cost);
+    // Brute force: best (max matches, then min cost) over all injective partial assignments.
+    int best_n = -1;
+    double best_cost = 1e9;
+    std::vector<int> assign(rows, -1);
+    std::function<void(int, std::vector<bool>&, int, double)> rec = [&](int r, std::vector<bool>& used,
+                                                                         int n, double c) {
+      if (r == rows) {
+        if (n > best_n || (n == best_n && c < best_cost - 1e-12)) best_n = n, best_cost = c;
+        return;
+      }
+      rec(r + 1, used, n, c);
+      for (int j = 0; j < cols; ++j)
+        if (!used[j] && cost[r][j] <= max_cost) {
+          used[j] = true;
+          rec(r + 1, used, n + 1, c + cost[r][j]);
+          used[j] = false;
+        }
+    };
+    std::vector<bool> used(cols, false);
+    rec(0, used, 0, 0.0);
+    int n = 0;
+    double c = 0;
+    std::vector<bool> col_used(cols, false);
+    for (int i = 0; i < rows; ++i)
+      if (got[i] >= 0) {
+        ASSERT_FALSE(col_used[got[i]]);
+        col_used[got[i]] = true;
+        ASSERT_LE(cost[i][got[i]], max_cost);
+        ++n, c += cost[i][got[i]];
+      }
+    EXPECT_EQ(n, best_n) << "trial " << trial;
+    EXPECT_NEAR(c, best_cost, 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(ScoreFrameTest, CountsTpFpFnAndIgnoresBarelySeenAgents) {
+  ScoringConfig config;
+  sim::TruthFrame t;
+  t.agents = {Agent(1, 2, 0, 5000, 1.0), Agent(2, 4, 1, 3000, 0.6), Agent(3, 5, -1, 100, 0.1),
+              Agent(4, 6, 0, 0, 0.0), Agent(5, 3, -2, 4000, 0.9)};
+  perception::PerceptionOutput out;
+  out.detections = {Det(2.1, 0.05), Det(4.3, 1.0), Det(5.0, -1.1), Det(6.0, 0.0), Det(9, 9)};
+  const FrameScore s = ScoreFrame(t, out, config);
+  EXPECT_EQ(s.agents_required, 3);  // 1, 2, 5
+  EXPECT_EQ(s.agents_optional, 1);  // 3
+  EXPECT_EQ(s.tp, 2);
+  EXPECT_EQ(s.fn, 1);               // agent 5 missed
+  EXPECT_EQ(s.ignored, 1);          // the detection on barely-seen agent 3
+  EXPECT_EQ(s.fp, 2);               // on hidden agent 4 and at (9, 9)
+  EXPECT_NEAR(s.mean_error_m, (std::hypot(0.1, 0.05) + 0.3) / 2, 1e-9);
+  ASSERT_EQ(s.missed_agents.size(), 1u);
+  EXPECT_EQ(t.agents[s.missed_agents[0]].id, 5);
+}
+
+TEST(ScoreFrameTest, OneToOneMatching) {
+  ScoringConfig config;
+  sim::TruthFrame t;
+  t.agents = {Agent(1, 0, 0, 5000, 1.0)};
+  perception::PerceptionOutput out;
+  out.detections = {Det(0.1, 0), Det(-0.1, 0)};
+  const FrameScore s = ScoreFrame(t, out, config);
+  EXPECT_EQ(s.tp, 1);
+  EXPECT_EQ(s.fp, 1);
+}
+
+TEST(SummariseTest, MicroAveragesAndErrorStatistics) {
+  FrameScore a, b;
+  a.tp = 3, a.fp = 1, a.fn = 0;
+  a.matches = {{0, 0, 0.1}, {1, 1, 0.2}, {2, 2, 0.3}};
+  b.tp = 1, b.fp = 0, b.fn = 2;
+  b.matches = {{0, 0, 0.4}};
+  const Summary s = Summarise({a, b});
+  EXPECT_DOUBLE_EQ(s.recall, 4.0 / 6.0);
+  EXPECT_DOUBLE_EQ(s.precision, 4.0 / 5.0);
+  EXPECT_NEAR(s.mean_error_m, 0.25, 1e-12);
+  EXPECT_NEAR(s.median_error_m, 0.25, 1e-12);
+  EXPECT_NEAR(s.p95_error_m, 0.4, 1e-12);
+}
+
+}  // namespace
+}  // namespace crowdbench::scoring
