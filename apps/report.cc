@@ -204,6 +204,12 @@ std::string ProfileTable(const RunResult& run) {
       o << Format("  %-30s %10.2f %10.2f %10.2f\n", (m.name + "/" + k).c_str(), st.median_ms,
                st.mean_ms, st.p90_ms);
     }
+    std::map<std::string, std::vector<double>> counts;
+    for (const auto& out : m.outputs)
+      for (const auto& [k, v] : out.counts) counts[k].push_back(v);
+    for (const auto& [k, v] : counts)
+      o << Format("  %-30s %10.0f (median count)\n", (m.name + "/" + k).c_str(),
+                  StatsOf(v).median_ms);
   }
   return o.str();
 }

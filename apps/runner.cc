@@ -103,17 +103,19 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
     methods.push_back(MakeMethod(name, scenario));
     run.methods.push_back({name, {}, {}, {}});
   }
-  if (writing) {
-    PrepareOutputDir(options.out_dir, options.force);
-    if (save_frames) fs::create_directories(options.out_dir / "frames");
-  }
-
+  if (writing) CheckOutputDir(options.out_dir, options.force);
   render::FrameSourceConfig source_config;
   source_config.world = scenario.world;
   source_config.sensor = scenario.sensor;
   source_config.frame_rate_hz = scenario.frame_rate_hz;
   source_config.visibility = scenario.visibility;
   render::FrameSource source(source_config);
+  // The output folder is touched only once the renderer is up: a run that cannot start (no EGL
+  // display, a bad model) leaves nothing behind.
+  if (writing) {
+    PrepareOutputDir(options.out_dir, options.force);
+    if (save_frames) fs::create_directories(options.out_dir / "frames");
+  }
   run.gl_renderer = source.gl_description();
   run.width_px = source.intrinsics().width;
   run.height_px = source.intrinsics().height;

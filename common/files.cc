@@ -44,16 +44,20 @@ std::string ReadFile(const fs::path& path) {
   return ss.str();
 }
 
-void PrepareOutputDir(const fs::path& dir, bool force) {
+void CheckOutputDir(const fs::path& dir, bool force) {
   std::error_code ec;
-  if (fs::exists(dir, ec)) {
-    CB_CHECK(fs::is_directory(dir, ec), "output " << dir.string() << " exists and is not a folder");
-    const bool empty = fs::is_empty(dir, ec);
-    CB_CHECK(empty || force, "output folder " << dir.string()
-                                              << " already exists; pass --force to replace its "
-                                                 "results or choose another --out");
-    return;
-  }
+  if (!fs::exists(dir, ec)) return;
+  CB_CHECK(fs::is_directory(dir, ec), "output " << dir.string() << " exists and is not a folder");
+  const bool empty = fs::is_empty(dir, ec);
+  CB_CHECK(empty || force, "output folder " << dir.string()
+                                            << " already exists; pass --force to replace its "
+                                               "results or choose another --out");
+}
+
+void PrepareOutputDir(const fs::path& dir, bool force) {
+  CheckOutputDir(dir, force);
+  std::error_code ec;
+  if (fs::exists(dir, ec)) return;
   fs::create_directories(dir, ec);
   CB_CHECK(!ec, "cannot create output folder " << dir.string() << ": " << ec.message());
 }

@@ -52,29 +52,51 @@ std::vector<std::vector<int>> GridEuclideanClusters(const pcl::PointCloud<pcl::P
   auto key = [](int64_t x, int64_t y, int64_t z) {
     return ((x + (1 << 20)) << 42) | ((y + (1 << 20)) << 21) | (z + (1 << 20));
   };
-  std::vector<std::array<int, 3>> cell(n);
-  std::vector<std::pair<int64_t, int>> order(n);
+  std::vector<std::pair<int64_t, int>> order(n);  // (cell key, point), sorted by cell
   for (int i = 0; i < n; ++i) {
     const auto& p = cloud.points[i];
-    cell[i] = {static_cast<int>(std::floor(p.x * inv)), static_cast<int>(std::floor(p.y * inv)),
-               static_cast<int>(std::floor(p.z * inv))};
-    order[i] = {key(cell[i][0], cell[i][1], cell[i][2]), i};
+    order[i] = {key(static_cast<int64_t>(std::floor(p.x * inv)),
+                    static_cast<int64_t>(std::floor(p.y * inv)),
+                    static_cast<int64_t>(std::floor(p.z * inv))),
+                i};
   }
   std::sort(order.begin(), order.end());
-  UnionFind uf(n);
+  // Occupied cells: key and [begin, end) into `order`.
+  struct Cell {
+    int64_t key;
+    int begin, end;
+  };
+  std::vector<Cell> cells;
   for (int i = 0; i < n; ++i) {
-    const auto& p = cloud.points[i];
+    if (cells.empty() || cells.back().key != order[i].first) cells.push_back({order[i].first, i, i});
+    cells.back().end = i + 1;
+  }
+  auto find_cell = [&](int64_t k) -> const Cell* {
+    auto it = std::lower_bound(cells.begin(), cells.end(), k,
+                               [](const Cell& c, int64_t v) { return c.key < v; });
+    return it != cells.end() && it->key == k ? &*it : nullptr;
+  };
+  constexpr int64_t kX = int64_t{1} << 42, kY = int64_t{1} << 21;
+  UnionFind uf(n);
+  for (const Cell& c : cells) {
+    // Each pair of neighbouring cells once: this cell with itself and with the 13 neighbours
+    // whose key is larger.
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const int64_t k = key(cell[i][0] + dx, cell[i][1] + dy, cell[i][2] + dz);
-          auto it = std::lower_bound(order.begin(), order.end(), std::make_pair(k, -1));
-          for (; it != order.end() && it->first == k; ++it) {
-            const int j = it->second;
-            if (j <= i) continue;
-            const auto& q = cloud.points[j];
-            const float ex = p.x - q.x, ey = p.y - q.y, ez = p.z - q.z;
-            if (ex * ex + ey * ey + ez * ez <= tol2) uf.Join(i, j);
+          const int64_t k = c.key + dx * kX + dy * kY + dz;
+          if (k < c.key) continue;
+          const Cell* o = k == c.key ? &c : find_cell(k);
+          if (!o) continue;
+          for (int a = c.begin; a < c.end; ++a) {
+            const int i = order[a].second;
+            const auto& p = cloud.points[i];
+            for (int b = (o == &c ? a + 1 : o->begin); b < o->end; ++b) {
+              const int j = order[b].second;
+              const auto& q = cloud.points[j];
+              const float ex = p.x - q.x, ey = p.y - q.y, ez = p.z - q.z;
+              if (ex * ex + ey * ey + ez * ez <= tol2) uf.Join(i, j);
+            }
           }
         }
   }
@@ -129,6 +151,8 @@ PerceptionOutput EuclideanClusters::Process(const render::SensorFrame& frame,
   voxel.setInputCloud(valid);
   voxel.filter(down);
   out.stage_ms["voxel"] = sw.Lap();
+  out.counts["points_valid"] = static_cast<int>(valid->size());
+  out.counts["points_voxel"] = static_cast<int>(down.size());
 
   // 3. Ground plane.
   const Eigen::Vector3d up_C = frame.X_WC.linear().transpose() * Eigen::Vector3d::UnitZ();
@@ -154,6 +178,8 @@ PerceptionOutput EuclideanClusters::Process(const render::SensorFrame& frame,
           ? GridEuclideanClusters(*above, config_.cluster_tolerance_m)
           : KdTreeEuclideanClusters(above, config_.cluster_tolerance_m);
   out.stage_ms["clusters"] = sw.Lap();
+  out.counts["points_above_floor"] = static_cast<int>(above->size());
+  out.counts["clusters"] = static_cast<int>(clusters.size());
 
   // 6. Merge clusters close on the floor (union–find over centroids).
   struct Blob {

@@ -31,6 +31,8 @@ struct PerceptionOutput {
   std::vector<Group> groups;
   /// Milliseconds per internal stage (e.g. "voxel", "ground", "clusters").
   std::map<std::string, double> stage_ms;
+  /// Sizes along the way (e.g. "points_valid", "points_voxel", "clusters"), for profiling.
+  std::map<std::string, int> counts;
   /// Estimated floor plane n·p + d = 0 in the camera frame, when the method estimates one.
   std::optional<Eigen::Vector4d> ground_C;
 };

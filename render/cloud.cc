@@ -13,6 +13,7 @@ void BuildCloud(const cv::Mat& depth_m, const cv::Mat& bgr, const Intrinsics& k,
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inv_fx = static_cast<float>(1.0 / k.fx), inv_fy = static_cast<float>(1.0 / k.fy);
   const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+#pragma omp parallel for schedule(static)
   for (int r = 0; r < depth_m.rows; ++r) {
     const float* z = depth_m.ptr<float>(r);
     const cv::Vec3b* c = bgr.ptr<cv::Vec3b>(r);

@@ -89,10 +89,13 @@ void DepthSensor::Apply(const cv::Mat& ideal, int frame_index, cv::Mat* depth_m,
   const float bf = static_cast<float>(k.baseline_m * intrinsics_.fx);
   const float step = static_cast<float>(k.disparity_step_px);
   const float* table = NormalQuantileTable();
-  Rng rng(Mix64(config_.seed ^ Mix64(static_cast<uint64_t>(frame_index) + 1)));
-  uint64_t bits = 0;
-  int bits_left = 0;
+  const uint64_t frame_seed = Mix64(config_.seed ^ Mix64(static_cast<uint64_t>(frame_index) + 1));
+  // One stream per row: rows run in parallel and the noise stays the same bit for bit.
+#pragma omp parallel for schedule(static)
   for (int r = 0; r < ideal.rows; ++r) {
+    Rng rng(frame_seed ^ Mix64(static_cast<uint64_t>(r) + 0x5851F42D4C957F2Dull));
+    uint64_t bits = 0;
+    int bits_left = 0;
     const float* z_in = ideal.ptr<float>(r);
     float* z_out = depth_m->ptr<float>(r);
     uint8_t* why = reason->ptr<uint8_t>(r);

@@ -77,6 +77,7 @@ void Renderer::RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m) {
   depth_m->create(h, w, CV_32F);
   const float n = static_cast<float>(near_m_), f = static_cast<float>(far_m_);
   const float k = 1.0f - n / f;
+#pragma omp parallel for schedule(static)
   for (int r = 0; r < h; ++r) {
     const float* src = depth_buffer_.data() + static_cast<size_t>(h - 1 - r) * w;
     float* dst = depth_m->ptr<float>(r);
@@ -99,6 +100,7 @@ void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* ag
   mjr_readPixels(rgb_buffer_.data(), nullptr, viewport_, &context_);
   agent_index->create(h, w, CV_32S);
   const int nseg = static_cast<int>(segid_agent.size());
+#pragma omp parallel for schedule(static)
   for (int r = 0; r < h; ++r) {
     const unsigned char* src = rgb_buffer_.data() + 3 * static_cast<size_t>(h - 1 - r) * w;
     int32_t* dst = agent_index->ptr<int32_t>(r);
@@ -111,12 +113,25 @@ void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* ag
 
 void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index) {
   Stopwatch sw;
+  const std::vector<int> segid_agent = SegidToAgent(world);
+  // Only agents and what can hide them: the floor and walls fill most of the image and change
+  // no agent pixel (see World::GeomCanHideAgents). segid stays with each copied geom.
+  const int full_ngeom = scene_.ngeom;
+  saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
+  int k = 0;
+  for (const mjvGeom& g : saved_geoms_) {
+    if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && !world.GeomCanHideAgents(g.objid)) continue;
+    scene_.geoms[k++] = g;
+  }
+  scene_.ngeom = k;
   scene_.flags[mjRND_SEGMENT] = 1;
   scene_.flags[mjRND_IDCOLOR] = 1;
   mjr_render(viewport_, &scene_, &context_);
-  ReadSegmentation(SegidToAgent(world), agent_index);
+  ReadSegmentation(segid_agent, agent_index);
   scene_.flags[mjRND_SEGMENT] = 0;
   scene_.flags[mjRND_IDCOLOR] = 0;
+  std::copy(saved_geoms_.begin(), saved_geoms_.end(), scene_.geoms);
+  scene_.ngeom = full_ngeom;
   timings_.segmentation_ms = sw.ElapsedMs();
 }
 
@@ -148,7 +163,7 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
     timings_.visibility_passes = 0;
     return;
   }
-  // Conservative image box of each agent from its geoms' bounding spheres.
+  // Conservative image box of each agent from its geoms' bounding spheres (geom_rbound).
   const mjModel* m = world.model();
   const mjData* d = const_cast<sim::World&>(world).data();
   const Eigen::Isometry3d X_CW = world.camera().X_WC().inverse();
@@ -169,20 +184,23 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
       const Eigen::Vector3d c_W(d->geom_xpos[3 * gid], d->geom_xpos[3 * gid + 1],
                                 d->geom_xpos[3 * gid + 2]);
       const double rad = m->geom_rbound[gid];
-      for (int corner = 0; corner < 8; ++corner) {
-        const Eigen::Vector3d p_W = c_W + rad * Eigen::Vector3d(corner & 1 ? 1 : -1,
-                                                                 corner & 2 ? 1 : -1,
-                                                                 corner & 4 ? 1 : -1);
-        const Eigen::Vector3d p_C = X_CW * p_W;
-        if (p_C.z() <= near_m_) {
-          behind = true;
-          continue;
-        }
-        any_front = true;
-        const Eigen::Vector2d uv = intrinsics_.Project(p_C);
-        u0 = std::min(u0, uv.x()), u1 = std::max(u1, uv.x());
-        v0 = std::min(v0, uv.y()), v1 = std::max(v1, uv.y());
+      const Eigen::Vector3d c = X_CW * c_W;
+      if (c.z() - rad <= near_m_) {
+        behind = true;
+        continue;
       }
+      any_front = true;
+      // Every point of the sphere has x ≤ c.x + r and c.z − r ≤ z ≤ c.z + r, so x/z is bounded
+      // by the two quotients below (and likewise for the minimum and for y).
+      const double zn = c.z() - rad, zf = c.z() + rad;
+      const double x_hi = std::max((c.x() + rad) / zn, (c.x() + rad) / zf);
+      const double x_lo = std::min((c.x() - rad) / zn, (c.x() - rad) / zf);
+      const double y_hi = std::max((c.y() + rad) / zn, (c.y() + rad) / zf);
+      const double y_lo = std::min((c.y() - rad) / zn, (c.y() - rad) / zf);
+      u0 = std::min(u0, intrinsics_.fx * x_lo + intrinsics_.cx);
+      u1 = std::max(u1, intrinsics_.fx * x_hi + intrinsics_.cx);
+      v0 = std::min(v0, intrinsics_.fy * y_lo + intrinsics_.cy);
+      v1 = std::max(v1, intrinsics_.fy * y_hi + intrinsics_.cy);
     }
     if (!any_front) continue;
     if (behind) u0 = v0 = -1e9, u1 = v1 = 1e9;  // straddles the camera plane: whole image
@@ -214,7 +232,8 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
   if (!passes.empty()) {
     const std::vector<int> segid_agent = SegidToAgent(world);
     const int full_ngeom = scene_.ngeom;
-    std::vector<mjvGeom> saved(scene_.geoms, scene_.geoms + full_ngeom);
+    saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
+    const std::vector<mjvGeom>& saved = saved_geoms_;
     scene_.flags[mjRND_SEGMENT] = 1;
     scene_.flags[mjRND_IDCOLOR] = 1;
     for (const auto& pass : passes) {

@@ -69,6 +69,7 @@ class Renderer {
   double near_m_ = 0, far_m_ = 0;
   std::vector<unsigned char> rgb_buffer_;
   std::vector<float> depth_buffer_;
+  std::vector<mjvGeom> saved_geoms_;
   RenderTimings timings_;
 };
 

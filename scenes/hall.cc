@@ -28,8 +28,10 @@ MjcfFragments HallMjcf(const HallConfig& c) {
       "<light name=\"sun\" directional=\"true\" castshadow=\"%s\" pos=\"%g %g %g\" dir=\"0.3 0.2 "
       "-1\" diffuse=\"0.6 0.6 0.6\" specular=\"0.1 0.1 0.1\"/>\n",
       shadow ? "true" : "false", mid.x(), mid.y(), c.wall_height_m + 5.0);
+  // The plane's third size is its rendering grid: 1 m cells (a fine grid costs many triangles on a
+  // CPU rasteriser and changes nothing under directional lights).
   out.worldbody += Format(
-      "<geom name=\"floor\" type=\"plane\" pos=\"%g %g 0\" size=\"%g %g 0.1\" material=\"floor_mat\" "
+      "<geom name=\"floor\" type=\"plane\" pos=\"%g %g 0\" size=\"%g %g 1\" material=\"floor_mat\" "
       "contype=\"0\" conaffinity=\"0\"/>\n",
       mid.x(), mid.y(), size.x() / 2.0, size.y() / 2.0);
   const double t = c.wall_thickness_m, h = c.wall_height_m;

@@ -31,8 +31,11 @@ if ((${#missing[@]})); then
   fi
   echo "setup: installing ${#missing[@]} packages: ${missing[*]}" >&2
   export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq >/dev/null
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  apt_log=$(mktemp)
+  $SUDO apt-get update -qq >"$apt_log" 2>&1 &&
+    $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >>"$apt_log" 2>&1 ||
+    { tail -20 "$apt_log" >&2; echo "setup: apt-get failed (log: $apt_log)" >&2; exit 1; }
+  rm -f "$apt_log"
 fi
 
 [ "${1:-}" = "--no-build" ] && exit 0

@@ -46,6 +46,11 @@ std::string BuildMjcf(const WorldConfig& c) {
                c.camera.height_px <= 4096,
            "sensor image size must lie in [16, 4096] px");
   const scenes::MjcfFragments hall = scenes::HallMjcf(c.hall);
+  const Eigen::Vector2d& cam_xy = c.camera.position_m;
+  CB_CHECK((cam_xy.array() > c.hall.min_m.array()).all() &&
+               (cam_xy.array() < c.hall.max_m.array()).all() && c.camera.height_m > 0 &&
+               c.camera.height_m < c.hall.wall_height_m,
+           "sensor.position_m and height_m must lie inside the hall");
   const double extent = scenes::HallExtent(c.hall);
   const Eigen::Vector2d mid = 0.5 * (c.hall.min_m + c.hall.max_m);
   Eigen::Vector3d f, r, u;
@@ -114,9 +119,13 @@ World::World(const WorldConfig& config) : config_(config) {
     root_agent[body] = static_cast<int>(i);
   }
   geom_agent_.assign(model_->ngeom, -1);
+  geom_can_hide_.assign(model_->ngeom, true);
   for (int g = 0; g < model_->ngeom; ++g) {
     auto it = root_agent.find(model_->body_rootid[model_->geom_bodyid[g]]);
     if (it != root_agent.end()) geom_agent_[g] = it->second;
+    const char* name = mj_id2name(model_, mjOBJ_GEOM, g);
+    const std::string n = name ? name : "";
+    if (n == "floor" || n.rfind("wall_", 0) == 0) geom_can_hide_[g] = false;
   }
   WritePoses();
 }

@@ -18,8 +18,8 @@ struct Result {
   std::string out;  // stdout + stderr
 };
 
-Result Crowdbench(const std::string& args) {
-  const std::string cmd = std::string(CROWDBENCH_BINARY) + " " + args + " 2>&1";
+Result Crowdbench(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " " + std::string(CROWDBENCH_BINARY) + " " + args + " 2>&1";
   Result r;
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf;
@@ -79,6 +79,18 @@ TEST(CliTest, ExistingOutputFolderIsKeptWithoutForce) {
   EXPECT_NE(crowdbench::ReadFile(dir / "report.json").find("\"methods\""), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "frames.csv"));
   fs::remove_all(dir);
+}
+
+TEST(CliTest, NoEglDisplayIsOneLineAndWritesNothing) {
+  const fs::path dir = fs::temp_directory_path() / "crowdbench_cli_no_egl";
+  fs::remove_all(dir);
+  // GLVND with no vendor library: no EGL platform can give a display.
+  const Result r = Crowdbench("run --frames 1 --out " + dir.string(),
+                              "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("no EGL display"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir));
 }
 
 TEST(CliTest, HelpAndValidate) {
