@@ -23,7 +23,6 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # Only the PCL modules the bench uses: PCL_LIBRARIES would drag VTK and Qt onto the link line.
 set(CROWDBENCH_PCL_LIBS pcl_common pcl_filters pcl_segmentation pcl_sample_consensus pcl_kdtree

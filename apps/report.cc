@@ -169,7 +169,7 @@ std::string SummaryTable(const RunResult& run) {
              u.fp, u.fn, u.ignored, u.recall, u.precision, u.f1, u.mean_error_m, u.p95_error_m);
   }
   if (run.methods.empty()) o << "(no perception methods)\n";
-  o << Format("match radius %.2f m; an agent counts when ≥ %.0f%% visible and ≥ %d px\n",
+  o << Format("match radius %.2f m; an agent counts when >= %.0f%% visible and >= %d px\n",
            s.scoring.match_radius_m, 100 * s.scoring.min_visibility, s.scoring.min_visible_px);
   return o.str();
 }

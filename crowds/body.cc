@@ -4,15 +4,15 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/format.h"
+
 namespace crowdbench::crowds {
 namespace {
 
 constexpr double kReferenceHeight_m = 1.75;
 
 std::string Rgba(const Eigen::Vector3f& c) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3f %.3f %.3f 1", c.x(), c.y(), c.z());
-  return buf;
+  return Format("%.3f %.3f %.3f 1", c.x(), c.y(), c.z());
 }
 
 }  // namespace
@@ -28,42 +28,34 @@ std::string AgentBodyMjcf(const AgentSpec& spec) {
   const std::string trousers = Rgba(spec.appearance.trousers_rgb);
   const std::string skin = Rgba(spec.appearance.skin_rgb);
   const std::string n = "agent" + std::to_string(spec.id);
-  char buf[4096];
-  std::snprintf(
-      buf, sizeof buf,
-      "<body name=\"%s\" mocap=\"true\">\n"
-      "  <geom name=\"%s_torso\" type=\"ellipsoid\" pos=\"0 0 %.4f\" size=\"%.4f %.4f %.4f\" "
-      "rgba=\"%s\"/>\n"
-      "  <geom name=\"%s_head\" type=\"sphere\" pos=\"0 0 %.4f\" size=\"%.4f\" rgba=\"%s\"/>\n"
-      "  <body name=\"%s_leg_l\" pos=\"0 %.4f %.4f\"><joint name=\"%s_hip_l\" type=\"hinge\" "
-      "axis=\"0 1 0\"/>\n"
-      "    <geom name=\"%s_leg_l\" type=\"capsule\" fromto=\"0 0 0 0 0 %.4f\" size=\"%.4f\" "
-      "rgba=\"%s\"/></body>\n"
-      "  <body name=\"%s_leg_r\" pos=\"0 %.4f %.4f\"><joint name=\"%s_hip_r\" type=\"hinge\" "
-      "axis=\"0 1 0\"/>\n"
-      "    <geom name=\"%s_leg_r\" type=\"capsule\" fromto=\"0 0 0 0 0 %.4f\" size=\"%.4f\" "
-      "rgba=\"%s\"/></body>\n"
-      "  <body name=\"%s_arm_l\" pos=\"0 %.4f %.4f\"><joint name=\"%s_shoulder_l\" type=\"hinge\" "
-      "axis=\"0 1 0\"/>\n"
-      "    <geom name=\"%s_arm_l\" type=\"capsule\" fromto=\"0 0 0 0 0 %.4f\" size=\"%.4f\" "
-      "rgba=\"%s\"/></body>\n"
-      "  <body name=\"%s_arm_r\" pos=\"0 %.4f %.4f\"><joint name=\"%s_shoulder_r\" type=\"hinge\" "
-      "axis=\"0 1 0\"/>\n"
-      "    <geom name=\"%s_arm_r\" type=\"capsule\" fromto=\"0 0 0 0 0 %.4f\" size=\"%.4f\" "
-      "rgba=\"%s\"/></body>\n"
-      "</body>\n",
-      n.c_str(),
-      // torso: from the hips (0.88) to the shoulders (1.46), 0.38 wide, 0.24 deep
-      n.c_str(), 1.17 * s, 0.12 * s, 0.19 * s, 0.30 * s, shirt.c_str(),
-      // head
-      n.c_str(), HeadHeight(spec.height_m), 0.105 * s, skin.c_str(),
-      // legs: hip joints 0.09 m off the mid-plane at 0.90 m; capsule reaches the floor
-      n.c_str(), 0.09 * s, 0.90 * s, n.c_str(), n.c_str(), -0.82 * s, 0.07 * s, trousers.c_str(),
-      n.c_str(), -0.09 * s, 0.90 * s, n.c_str(), n.c_str(), -0.82 * s, 0.07 * s, trousers.c_str(),
-      // arms: shoulder joints at 1.42 m, 0.225 m out
-      n.c_str(), 0.225 * s, 1.42 * s, n.c_str(), n.c_str(), -0.58 * s, 0.045 * s, shirt.c_str(),
-      n.c_str(), -0.225 * s, 1.42 * s, n.c_str(), n.c_str(), -0.58 * s, 0.045 * s, shirt.c_str());
-  return buf;
+  // Limbs are ellipsoids, not capsules: MuJoCo draws a capsule as three display lists (tube and
+  // two caps) and an ellipsoid as one, and on a CPU rasteriser the cost is per draw.
+  auto limb = [&](const char* part, const char* joint, double y, double z, double length,
+                  double radius, const std::string& rgba) {
+    return Format(
+        "  <body name=\"%s_%s\" pos=\"0 %.4f %.4f\"><joint name=\"%s_%s\" type=\"hinge\" "
+        "axis=\"0 1 0\"/>\n"
+        "    <geom name=\"%s_%s\" type=\"ellipsoid\" pos=\"0 0 %.4f\" size=\"%.4f %.4f %.4f\" "
+        "rgba=\"%s\"/></body>\n",
+        n.c_str(), part, y, z, n.c_str(), joint, n.c_str(), part, -0.5 * length, radius, radius,
+        0.5 * length, rgba.c_str());
+  };
+  std::string x = Format("<body name=\"%s\" mocap=\"true\">\n", n.c_str());
+  // Torso from the hips (0.87 m) to the shoulders (1.47 m), 0.38 m wide, 0.24 m deep.
+  x += Format("  <geom name=\"%s_torso\" type=\"ellipsoid\" pos=\"0 0 %.4f\" "
+              "size=\"%.4f %.4f %.4f\" rgba=\"%s\"/>\n",
+              n.c_str(), 1.17 * s, 0.12 * s, 0.19 * s, 0.30 * s, shirt.c_str());
+  x += Format("  <geom name=\"%s_head\" type=\"sphere\" pos=\"0 0 %.4f\" size=\"%.4f\" "
+              "rgba=\"%s\"/>\n",
+              n.c_str(), HeadHeight(spec.height_m), 0.105 * s, skin.c_str());
+  // Legs hinge at the hips, 0.09 m off the mid-plane at 0.90 m, and reach the floor.
+  x += limb("leg_l", "hip_l", 0.09 * s, 0.90 * s, 0.91 * s, 0.075 * s, trousers);
+  x += limb("leg_r", "hip_r", -0.09 * s, 0.90 * s, 0.91 * s, 0.075 * s, trousers);
+  // Arms hinge at the shoulders, 0.225 m out at 1.42 m.
+  x += limb("arm_l", "shoulder_l", 0.225 * s, 1.42 * s, 0.64 * s, 0.05 * s, shirt);
+  x += limb("arm_r", "shoulder_r", -0.225 * s, 1.42 * s, 0.64 * s, 0.05 * s, shirt);
+  x += "</body>\n";
+  return x;
 }
 
 void GaitJointAngles(const AgentState& state, double height_m, double* angles_out) {

@@ -1,5 +1,6 @@
 #include <limits>
 
+#include "common/parallel.h"
 #include "render/sensor_frame.h"
 
 namespace crowdbench::render {
@@ -13,8 +14,8 @@ void BuildCloud(const cv::Mat& depth_m, const cv::Mat& bgr, const Intrinsics& k,
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inv_fx = static_cast<float>(1.0 / k.fx), inv_fy = static_cast<float>(1.0 / k.fy);
   const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
-#pragma omp parallel for schedule(static)
-  for (int r = 0; r < depth_m.rows; ++r) {
+  ParallelRows(depth_m.rows, [&](int row_begin, int row_end) {
+  for (int r = row_begin; r < row_end; ++r) {
     const float* z = depth_m.ptr<float>(r);
     const cv::Vec3b* c = bgr.ptr<cv::Vec3b>(r);
     pcl::PointXYZRGB* p = cloud->points.data() + static_cast<size_t>(r) * depth_m.cols;
@@ -31,6 +32,7 @@ void BuildCloud(const cv::Mat& depth_m, const cv::Mat& bgr, const Intrinsics& k,
       }
     }
   }
+  });
 }
 
 }  // namespace crowdbench::render

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/parallel.h"
 #include "common/rng.h"
 
 namespace crowdbench::render {
@@ -91,8 +92,8 @@ void DepthSensor::Apply(const cv::Mat& ideal, int frame_index, cv::Mat* depth_m,
   const float* table = NormalQuantileTable();
   const uint64_t frame_seed = Mix64(config_.seed ^ Mix64(static_cast<uint64_t>(frame_index) + 1));
   // One stream per row: rows run in parallel and the noise stays the same bit for bit.
-#pragma omp parallel for schedule(static)
-  for (int r = 0; r < ideal.rows; ++r) {
+  ParallelRows(ideal.rows, [&](int row_begin, int row_end) {
+  for (int r = row_begin; r < row_end; ++r) {
     Rng rng(frame_seed ^ Mix64(static_cast<uint64_t>(r) + 0x5851F42D4C957F2Dull));
     uint64_t bits = 0;
     int bits_left = 0;
@@ -121,6 +122,7 @@ void DepthSensor::Apply(const cv::Mat& ideal, int frame_index, cv::Mat* depth_m,
       why[c] = 0;
     }
   }
+  });
 }
 
 }  // namespace crowdbench::render

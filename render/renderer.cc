@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "common/parallel.h"
 #include "common/stopwatch.h"
 
 namespace crowdbench::render {
@@ -77,12 +78,13 @@ void Renderer::RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m) {
   depth_m->create(h, w, CV_32F);
   const float n = static_cast<float>(near_m_), f = static_cast<float>(far_m_);
   const float k = 1.0f - n / f;
-#pragma omp parallel for schedule(static)
-  for (int r = 0; r < h; ++r) {
-    const float* src = depth_buffer_.data() + static_cast<size_t>(h - 1 - r) * w;
-    float* dst = depth_m->ptr<float>(r);
-    for (int c = 0; c < w; ++c) dst[c] = n / (1.0f - src[c] * k);
-  }
+  ParallelRows(h, [&](int row_begin, int row_end) {
+    for (int r = row_begin; r < row_end; ++r) {
+      const float* src = depth_buffer_.data() + static_cast<size_t>(h - 1 - r) * w;
+      float* dst = depth_m->ptr<float>(r);
+      for (int c = 0; c < w; ++c) dst[c] = n / (1.0f - src[c] * k);
+    }
+  });
   timings_.depth_ms = sw.Lap();
 }
 
@@ -100,15 +102,16 @@ void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* ag
   mjr_readPixels(rgb_buffer_.data(), nullptr, viewport_, &context_);
   agent_index->create(h, w, CV_32S);
   const int nseg = static_cast<int>(segid_agent.size());
-#pragma omp parallel for schedule(static)
-  for (int r = 0; r < h; ++r) {
-    const unsigned char* src = rgb_buffer_.data() + 3 * static_cast<size_t>(h - 1 - r) * w;
-    int32_t* dst = agent_index->ptr<int32_t>(r);
-    for (int c = 0; c < w; ++c) {
-      const int id = src[3 * c] + 256 * src[3 * c + 1] + 65536 * src[3 * c + 2] - 1;
-      dst[c] = (id >= 0 && id < nseg) ? segid_agent[id] : -1;
+  ParallelRows(h, [&](int row_begin, int row_end) {
+    for (int r = row_begin; r < row_end; ++r) {
+      const unsigned char* src = rgb_buffer_.data() + 3 * static_cast<size_t>(h - 1 - r) * w;
+      int32_t* dst = agent_index->ptr<int32_t>(r);
+      for (int c = 0; c < w; ++c) {
+        const int id = src[3 * c] + 256 * src[3 * c + 1] + 65536 * src[3 * c + 2] - 1;
+        dst[c] = (id >= 0 && id < nseg) ? segid_agent[id] : -1;
+      }
     }
-  }
+  });
 }
 
 void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index) {

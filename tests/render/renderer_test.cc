@@ -157,7 +157,7 @@ TEST_F(RendererTest, AgentHalfBehindAnEdgeHasHalfVisibility) {
 // independently: each agent rendered in a world of its own, B's pixels not covered by A's.
 TEST_F(RendererTest, AgentPartlyHiddenByAnotherMatchesGeometry) {
   sim::WorldConfig c = OpenHall();
-  const double half_width = 0.225 + 0.045;  // shoulder joint offset + arm radius (1.75 m body)
+  const double half_width = 0.225 + 0.05;  // shoulder joint offset + arm radius (1.75 m body)
   const crowds::AgentSpec a = Standing(1, 3.0, 0.0);
   const crowds::AgentSpec b = Standing(2, 6.0, -2.0 * half_width);
   c.agents = {a, b};

@@ -1,0 +1,32 @@
+#pragma once
+// Row-parallel loops for the per-pixel stages. Threads are started per call and joined, never
+// left spinning: OpenMP's default busy-wait stole the rasteriser's cores (llvmpipe renders on the
+// same CPUs) and cost 20 % of the frame rate. Results never depend on the thread count.
+
+#include <algorithm>
+#include <thread>
+#include <vector>
+
+namespace crowdbench {
+
+/// Calls fn(begin_row, end_row) on contiguous slices of [0, rows), one slice per hardware
+/// thread (the calling thread takes the first).
+template <typename Fn>
+void ParallelRows(int rows, Fn&& fn) {
+  const int threads =
+      std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, std::max(1, rows / 16));
+  if (threads <= 1) {
+    fn(0, rows);
+    return;
+  }
+  std::vector<std::thread> pool;
+  const int chunk = (rows + threads - 1) / threads;
+  for (int t = 1; t < threads; ++t) {
+    const int b = t * chunk, e = std::min(rows, b + chunk);
+    if (b < e) pool.emplace_back([&fn, b, e] { fn(b, e); });
+  }
+  fn(0, std::min(rows, chunk));
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace crowdbench
