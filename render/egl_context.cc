@@ -5,6 +5,8 @@
 #include <GL/gl.h>
 
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -13,6 +15,16 @@
 
 namespace crowdbench::render {
 namespace {
+
+// EGL displays are shared per platform: eglTerminate on one would end every context on it, so
+// the last EglContext of a display terminates it.
+std::mutex g_display_mutex;
+std::map<EGLDisplay, int> g_display_users;
+
+void ReleaseUnusedDisplay(EGLDisplay dpy) {
+  std::lock_guard<std::mutex> lock(g_display_mutex);
+  if (g_display_users.count(dpy) == 0) eglTerminate(dpy);
+}
 
 bool HasExtension(const char* list, const char* name) {
   return list != nullptr && std::strstr(list, name) != nullptr;
@@ -73,22 +85,26 @@ EglContext::EglContext() {
   EGLConfig config;
   EGLint n_configs = 0;
   if (!eglChooseConfig(dpy, config_attribs, &config, 1, &n_configs) || n_configs < 1) {
-    eglTerminate(dpy);
+    ReleaseUnusedDisplay(dpy);
     CB_FAIL("no EGL display: " << how << " offers no RGBA8/depth-24 OpenGL config");
   }
   if (!eglBindAPI(EGL_OPENGL_API)) {
-    eglTerminate(dpy);
+    ReleaseUnusedDisplay(dpy);
     CB_FAIL("no EGL display: " << how << " does not support desktop OpenGL");
   }
   EGLContext ctx = eglCreateContext(dpy, config, EGL_NO_CONTEXT, nullptr);
   if (ctx == EGL_NO_CONTEXT || !eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) {
-    eglTerminate(dpy);
+    ReleaseUnusedDisplay(dpy);
     CB_FAIL("no EGL display: cannot make an OpenGL context current on " << how
                                                                         << " (error 0x" << std::hex
                                                                         << eglGetError() << ")");
   }
   display_ = dpy;
   context_ = ctx;
+  {
+    std::lock_guard<std::mutex> lock(g_display_mutex);
+    ++g_display_users[dpy];
+  }
   const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   description_ = how + ": " + (renderer ? renderer : "unknown renderer");
 }
@@ -97,7 +113,11 @@ EglContext::~EglContext() {
   if (display_) {
     eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     if (context_) eglDestroyContext(display_, context_);
-    eglTerminate(display_);
+    std::lock_guard<std::mutex> lock(g_display_mutex);
+    if (--g_display_users[display_] == 0) {
+      g_display_users.erase(display_);
+      eglTerminate(display_);
+    }
   }
 }
 

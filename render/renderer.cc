@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 
@@ -57,6 +58,28 @@ Renderer::~Renderer() {
 void Renderer::UpdateScene(sim::World& world) {
   Stopwatch sw;
   mjv_updateScene(world.model(), world.data(), &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+  // Frustum culling: MuJoCo draws every geom, and each draw costs on a CPU rasteriser. A geom
+  // whose bounding sphere lies wholly outside one side of the view frustum cannot touch a pixel,
+  // so dropping it changes no image. (Planes have no bounding radius and always stay.)
+  const mjModel* m = world.model();
+  const Eigen::Isometry3d X_CW = world.camera().X_WC().inverse();
+  const double ax = std::atan((0.5 * viewport_.width + 1) / intrinsics_.fx);
+  const double ay = std::atan((0.5 * viewport_.height + 1) / intrinsics_.fy);
+  const double cx = std::cos(ax), sx = std::sin(ax), cy = std::cos(ay), sy = std::sin(ay);
+  segid_count_ = scene_.ngeom;
+  int k = 0;
+  for (int i = 0; i < scene_.ngeom; ++i) {
+    const mjvGeom& g = scene_.geoms[i];
+    bool keep = true;
+    if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && m->geom_rbound[g.objid] > 0) {
+      const double r = m->geom_rbound[g.objid];
+      const Eigen::Vector3d p = X_CW * Eigen::Vector3d(g.pos[0], g.pos[1], g.pos[2]);
+      keep = p.z() > near_m_ - r && -p.x() * cx + p.z() * sx > -r && p.x() * cx + p.z() * sx > -r &&
+             -p.y() * cy + p.z() * sy > -r && p.y() * cy + p.z() * sy > -r;
+    }
+    if (keep) scene_.geoms[k++] = g;
+  }
+  scene_.ngeom = k;
   timings_.scene_ms = sw.ElapsedMs();
 }
 
@@ -89,7 +112,8 @@ void Renderer::RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m) {
 }
 
 std::vector<int> Renderer::SegidToAgent(const sim::World& world) const {
-  std::vector<int> table(scene_.ngeom, -1);
+  // segids index the scene as mjv_updateScene built it, before culling.
+  std::vector<int> table(segid_count_, -1);
   for (int i = 0; i < scene_.ngeom; ++i) {
     const mjvGeom& g = scene_.geoms[i];
     if (g.objtype == mjOBJ_GEOM && g.objid >= 0) table[g.segid] = world.AgentOfGeom(g.objid);

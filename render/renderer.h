@@ -70,6 +70,7 @@ class Renderer {
   std::vector<unsigned char> rgb_buffer_;
   std::vector<float> depth_buffer_;
   std::vector<mjvGeom> saved_geoms_;
+  int segid_count_ = 0;  // scene size before culling: segids run up to it
   RenderTimings timings_;
 };
 
