@@ -61,7 +61,14 @@ int main(int argc, char** argv) {
   run->add_flag("--force", force, "Replace the results in an existing output folder");
   run->add_option("--frames", frames, "Number of frames (overrides duration_s)")
       ->check(CLI::Range(1, 1000000));
-  run->add_option("--seed", seed, "Scenario seed (overrides the file's)");
+  run->add_option("--seed", seed, "Scenario seed (overrides the file's)")
+      ->check(CLI::Validator(
+          [](const std::string& v) {
+            return v.find_first_not_of("0123456789") == std::string::npos && !v.empty()
+                       ? std::string()
+                       : "must be a non-negative integer, got " + v;
+          },
+          "UINT"));
   run->add_flag("--save-frames", save_frames, "Also write RGB, 16-bit depth and overlay PNGs");
   run->add_flag("--profile", profile, "Print per-stage milliseconds per frame");
 
@@ -71,8 +78,11 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::Success& e) {  // --help
     return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "crowdbench: error: %s (see crowdbench --help)\n", e.what());
+    return 1;
   }
 
   try {

@@ -1,12 +1,14 @@
 #include "apps/report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
 #include "common/format.h"
+#include "common/stats.h"
 
 namespace crowdbench::apps {
 namespace {
@@ -20,14 +22,11 @@ const char* ModelName(render::DepthModel m) {
 StageStats StatsOf(const std::vector<double>& ms) {
   StageStats s;
   if (ms.empty()) return s;
-  std::vector<double> v = ms;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  s.median_ms = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   double sum = 0;
-  for (double x : v) sum += x;
-  s.mean_ms = sum / n;
-  s.p90_ms = v[std::min(n - 1, static_cast<size_t>(0.9 * n))];
+  for (double x : ms) sum += x;
+  s.mean_ms = sum / ms.size();
+  s.median_ms = Median(ms);
+  s.p90_ms = Percentile(ms, 0.9);
   return s;
 }
 
@@ -46,6 +45,7 @@ std::string ReportJson(const RunResult& run) {
                  {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy},
                  {"invalid_fraction", run.invalid_fraction}};
   j["scoring"] = {{"match_radius_m", s.scoring.match_radius_m},
+                  {"require_valid_depth", s.scoring.require_valid_depth},
                   {"min_visibility", s.scoring.min_visibility},
                   {"min_visible_px", s.scoring.min_visible_px}};
   json methods = json::array();
@@ -105,14 +105,16 @@ std::string FramesCsv(const RunResult& run) {
 std::string TruthCsv(const RunResult& run) {
   std::ostringstream o;
   o << "frame,t_s,agent_id,kind,group_id,x_m,y_m,vx_mps,vy_mps,head_x_m,head_y_m,head_z_m,"
-       "centroid_depth_m,visible_px,unoccluded_px,visibility,truncated,box_x0,box_y0,box_x1,"
-       "box_y1\n";
+       "centroid_depth_m,visible_px,valid_depth_px,unoccluded_px,silhouette_px,visibility,"
+       "truncated,box_x0,box_y0,box_x1,box_y1\n";
   for (const sim::TruthFrame& f : run.truth)
     for (const sim::AgentTruth& a : f.agents)
-      o << Format("%d,%.4f,%d,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%.4f,%d,%d,%d,%d,%d\n",
+      o << Format("%d,%.4f,%d,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,%.4f,%d,%d,%d,"
+                  "%d,%d\n",
                f.index, f.t_s, a.id, a.kind.c_str(), a.group_id, a.p_W.x(), a.p_W.y(), a.v_W.x(),
                a.v_W.y(), a.head_W.x(), a.head_W.y(), a.head_W.z(), a.centroid_depth_m,
-               a.visible_px, a.unoccluded_px, a.visibility, a.truncated ? 1 : 0,
+               a.visible_px, a.valid_depth_px, a.unoccluded_px, a.silhouette_px, a.visibility,
+               a.truncated ? 1 : 0,
                a.box.empty() ? -1 : a.box.x0, a.box.empty() ? -1 : a.box.y0,
                a.box.empty() ? -1 : a.box.x1, a.box.empty() ? -1 : a.box.y1);
   return o.str();
@@ -165,12 +167,15 @@ std::string SummaryTable(const RunResult& run) {
            "recall", "precision", "F1", "err_mean", "err_p95");
   for (const MethodRun& m : run.methods) {
     const scoring::Summary& u = m.summary;
-    o << Format("%-20s %6d %6d %6d %6d %8.3f %9.3f %6.3f %8.3fm %8.3fm\n", m.name.c_str(), u.tp,
-             u.fp, u.fn, u.ignored, u.recall, u.precision, u.f1, u.mean_error_m, u.p95_error_m);
+    auto ratio = [](double v) { return std::isnan(v) ? std::string("n/a") : Format("%.3f", v); };
+    o << Format("%-20s %6d %6d %6d %6d %8s %9s %6s %8.3fm %8.3fm\n", m.name.c_str(), u.tp, u.fp,
+                u.fn, u.ignored, ratio(u.recall).c_str(), ratio(u.precision).c_str(),
+                ratio(u.f1).c_str(), u.mean_error_m, u.p95_error_m);
   }
   if (run.methods.empty()) o << "(no perception methods)\n";
-  o << Format("match radius %.2f m; an agent counts when >= %.0f%% visible and >= %d px\n",
-           s.scoring.match_radius_m, 100 * s.scoring.min_visibility, s.scoring.min_visible_px);
+  o << Format("match radius %.2f m; an agent counts when >= %.0f%% visible and >= %d px%s\n",
+              s.scoring.match_radius_m, 100 * s.scoring.min_visibility, s.scoring.min_visible_px,
+              s.scoring.require_valid_depth ? " with valid depth" : "");
   return o.str();
 }
 

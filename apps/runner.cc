@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -103,25 +104,23 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
     methods.push_back(MakeMethod(name, scenario));
     run.methods.push_back({name, {}, {}, {}});
   }
-  if (writing) CheckOutputDir(options.out_dir, options.force);
+  // Results go to a temporary folder beside the output and are renamed into place at the end.
+  std::optional<StagedDir> staged;
+  if (writing) staged.emplace(options.out_dir, options.force);
+  const fs::path out = writing ? staged->path() : fs::path();
   render::FrameSourceConfig source_config;
   source_config.world = scenario.world;
   source_config.sensor = scenario.sensor;
   source_config.frame_rate_hz = scenario.frame_rate_hz;
   source_config.visibility = scenario.visibility;
   render::FrameSource source(source_config);
-  // The output folder is touched only once the renderer is up: a run that cannot start (no EGL
-  // display, a bad model) leaves nothing behind.
-  if (writing) {
-    PrepareOutputDir(options.out_dir, options.force);
-    if (save_frames) fs::create_directories(options.out_dir / "frames");
-  }
+  if (writing && save_frames) fs::create_directories(out / "frames");
   run.gl_renderer = source.gl_description();
   run.width_px = source.intrinsics().width;
   run.height_px = source.intrinsics().height;
   if (writing) {
-    WriteFileAtomic(options.out_dir / "scene.xml", source.world().mjcf());
-    WriteFileAtomic(options.out_dir / "scenario.yaml", options.scenario_yaml);
+    WriteFileAtomic(out / "scene.xml", source.world().mjcf());
+    WriteFileAtomic(out / "scenario.yaml", options.scenario_yaml);
   }
 
   run.stage_order = {"sim", "render_rgb", "depth", "segmentation", "sensor", "ground_truth"};
@@ -164,7 +163,7 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
     if (writing && save_frames) {
       char stem[32];
       std::snprintf(stem, sizeof stem, "%06d", i);
-      const fs::path dir = options.out_dir / "frames";
+      const fs::path dir = out / "frames";
       WritePng(dir / (std::string(stem) + "_rgb.png"), frame.bgr);
       cv::Mat depth_mm;
       frame.depth_m.convertTo(depth_mm, CV_16U, 1000.0);
@@ -184,11 +183,12 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
           pixel_count > 0 ? invalid_count[r] / pixel_count : 0.0;
   run.wall_s = wall.ElapsedMs() / 1000.0;
   if (writing) {
-    WriteFileAtomic(options.out_dir / "frames.csv", FramesCsv(run));
-    WriteFileAtomic(options.out_dir / "truth.csv", TruthCsv(run));
-    WriteFileAtomic(options.out_dir / "detections.csv", DetectionsCsv(run));
-    WriteFileAtomic(options.out_dir / "timings.csv", TimingsCsv(run));
-    WriteFileAtomic(options.out_dir / "report.json", ReportJson(run));
+    WriteFileAtomic(out / "frames.csv", FramesCsv(run));
+    WriteFileAtomic(out / "truth.csv", TruthCsv(run));
+    WriteFileAtomic(out / "detections.csv", DetectionsCsv(run));
+    WriteFileAtomic(out / "timings.csv", TimingsCsv(run));
+    WriteFileAtomic(out / "report.json", ReportJson(run));
+    staged->Commit();
   }
   return run;
 }

@@ -95,7 +95,9 @@ struct IntRange {
 constexpr Range kCoordinate = Closed(-1000, 1000);  ///< Any floor coordinate (m).
 constexpr int64_t kMaxId = 1000000000;
 constexpr double kMinHallSize_m = 0.5;
-constexpr double kMinLegFraction = 0.75;  ///< spawner.min_leg_m ≤ this × region diagonal.
+/// spawner.min_leg_m ≤ this × region diagonal: from the region's centre no point is farther
+/// than half the diagonal, so a larger leg could never be drawn from there.
+constexpr double kMinLegFraction = 0.5;
 constexpr double kSamePoint_m = 1e-6;     ///< Consecutive path points closer than this repeat.
 
 // ---------------------------------------------------------------------------------------------
@@ -441,6 +443,27 @@ T ToChoice(const Field& f, const std::array<std::pair<std::string_view, T>, N>& 
   f.Fail("unknown value \"" + name + "\" (allowed: " + Join(names) + ")");
 }
 
+/// The sensor stands inside the hall, below the top of its walls (`where`: the sensor map, or
+/// the document when it has none).
+void CheckSensorInHall(const Field& where, const sim::CameraMount& cam,
+                       const scenes::HallConfig& hall) {
+  const bool given = where.node().IsMap();
+  auto fail_at = [&](const char* key, const std::string& message) {
+    if (given && where.node()[key]) {
+      const YAML::Node v = where.node()[key];
+      Field(where.source(), v, where.path() + "." + key, v.Mark()).Fail(message);
+    }
+    where.Fail(std::string("sensor.") + key + " (the default) " + message);
+  };
+  if (!((cam.position_m.array() > hall.min_m.array()).all() &&
+        (cam.position_m.array() < hall.max_m.array()).all()))
+    fail_at("position_m", XY(cam.position_m) + " lies outside the hall " + XY(hall.min_m) +
+                              " to " + XY(hall.max_m));
+  if (cam.height_m >= hall.wall_height_m)
+    fail_at("height_m", Num(cam.height_m) + " is not below the hall's wall_height_m " +
+                            Num(hall.wall_height_m));
+}
+
 void ParseSensor(const Field& f, sim::CameraMount* cam, render::DepthSensorConfig* sensor) {
   const MapFields m(f, {"model", "position_m", "height_m", "yaw_deg", "pitch_deg", "fovy_deg",
                         "width_px", "height_px", "kinect_v1"});
@@ -502,6 +525,11 @@ void ParseAgents(const Field& f, std::vector<crowds::AgentSpec>* agents,
     Read(m, "start_time_s", &a.start_time_s, Closed(0, 3600));
     if (auto ef = m.Get("end")) {
       a.end = ToChoice<crowds::PathEnd>(*ef, &crowds::PathEndFromName, "stop, loop, bounce");
+      if (a.end == crowds::PathEnd::kLoop && a.path_m.size() > 1 &&
+          (a.path_m.back() - a.path_m.front()).norm() <= kSamePoint_m) {
+        points.back().Fail(XY(a.path_m.back()) + " is the first point again: a loop closes "
+                           "itself, leave the last point out");
+      }
     }
     Read(m, "height_m", &a.height_m, Closed(0.8, 2.3));
     if (auto af = m.Get("appearance")) {
@@ -551,7 +579,7 @@ Field ParseSpawner(const Field& f, crowds::SpawnerConfig* s) {
   if (s->min_leg_m > longest) {
     m.At("min_leg_m")
         .Fail(Num(s->min_leg_m) + (m.Has("min_leg_m") ? "" : " (the default)") +
-              " is too long for the region: at most 3/4 of its diagonal, " +
+              " is too long for the region: at most half its diagonal, " +
               Num(std::floor(longest * 1000) / 1000) + " m");
   }
   return m.At("first_id");
@@ -643,12 +671,16 @@ Scenario ParseDocument(const YAML::Node& root, const std::string* source) {
   if (auto f = m.Get("name")) {
     sc.name = ToString(*f);
     if (sc.name.empty()) f->Fail("must not be empty");
+    // The name becomes the default output folder runs/<name>.
+    if (sc.name.find_first_of("/\\") != std::string::npos || sc.name == "." || sc.name == "..")
+      f->Fail("\"" + sc.name + "\" cannot name a folder (no '/', '\\', '.' or '..')");
   }
   if (auto f = m.Get("seed")) sc.seed = ToUint64(*f);
   Read(m, "duration_s", &sc.duration_s, OpenClosed(0, 3600));
   Read(m, "frame_rate_hz", &sc.frame_rate_hz, OpenClosed(0, 120));
   if (auto f = m.Get("scene")) ParseScene(*f, &sc.world.hall);
   if (auto f = m.Get("sensor")) ParseSensor(*f, &sc.world.camera, &sc.sensor);
+  CheckSensorInHall(m.Get("sensor") ? *m.Get("sensor") : top, sc.world.camera, sc.world.hall);
   std::vector<PendingAgent> pending;
   if (auto f = m.Get("agents")) ParseAgents(*f, &sc.world.agents, &pending);
   std::optional<Field> spawner_where;
@@ -661,7 +693,9 @@ Scenario ParseDocument(const YAML::Node& root, const std::string* source) {
   }
   if (auto f = m.Get("perception")) ParsePerception(*f, &sc);
   if (auto f = m.Get("scoring")) {
-    const MapFields s(*f, {"match_radius_m", "min_visibility", "min_visible_px"});
+    const MapFields s(*f, {"match_radius_m", "min_visibility", "min_visible_px",
+                           "require_valid_depth"});
+    Read(s, "require_valid_depth", &sc.scoring.require_valid_depth);
     Read(s, "match_radius_m", &sc.scoring.match_radius_m, OpenClosed(0, 5));
     Read(s, "min_visibility", &sc.scoring.min_visibility, Closed(0, 1));
     Read(s, "min_visible_px", &sc.scoring.min_visible_px, IntRange{0, 1000000});

@@ -23,10 +23,8 @@ cb::apps::Scenario Crowd(int agents) {
   return s;
 }
 
-cb::render::FrameSourceConfig SourceConfig(const cb::apps::Scenario& s, bool visibility,
-                                           bool threaded = true) {
+cb::render::FrameSourceConfig SourceConfig(const cb::apps::Scenario& s, bool visibility) {
   cb::render::FrameSourceConfig c;
-  c.threaded_segmentation = threaded;
   c.world = s.world;
   c.sensor = s.sensor;
   c.frame_rate_hz = s.frame_rate_hz;
@@ -37,8 +35,7 @@ cb::render::FrameSourceConfig SourceConfig(const cb::apps::Scenario& s, bool vis
 // Full frame generation; optionally with the ground-truth visibility passes.
 void BM_FrameGeneration(benchmark::State& state) {
   const auto scenario = Crowd(static_cast<int>(state.range(0)));
-  cb::render::FrameSource source(
-      SourceConfig(scenario, state.range(1) != 0, state.range(2) != 0));
+  cb::render::FrameSource source(SourceConfig(scenario, state.range(1) != 0));
   cb::render::SensorFrame frame;
   cb::sim::TruthFrame truth;
   cb::render::FrameTimings t, sum;
@@ -48,7 +45,6 @@ void BM_FrameGeneration(benchmark::State& state) {
     sum.sim_ms += t.sim_ms, sum.rgb_ms += t.rgb_ms, sum.depth_ms += t.depth_ms;
     sum.segmentation_ms += t.segmentation_ms, sum.sensor_ms += t.sensor_ms;
     sum.truth_ms += t.truth_ms;
-    sum.segmentation_wait_ms += t.segmentation_wait_ms;
   }
   const double n = static_cast<double>(state.iterations());
   state.SetItemsProcessed(state.iterations());
@@ -58,14 +54,12 @@ void BM_FrameGeneration(benchmark::State& state) {
   state.counters["seg_ms"] = sum.segmentation_ms / n;
   state.counters["sensor_ms"] = sum.sensor_ms / n;
   state.counters["truth_ms"] = sum.truth_ms / n;
-  state.counters["seg_wait_ms"] = sum.segmentation_wait_ms / n;
   state.SetLabel(source.gl_description());
 }
 BENCHMARK(BM_FrameGeneration)
-    ->ArgsProduct({{10, 50, 100}, {0}, {0}})
-    ->Args({50, 0, 1})  // id pass on a second thread beside the colour pass
-    ->Args({50, 1, 0})  // with the ground-truth visibility passes
-    ->ArgNames({"agents", "visibility", "threaded"})
+    ->ArgsProduct({{10, 50, 100}, {0}})
+    ->Args({50, 1})  // with the ground-truth silhouette passes
+    ->ArgNames({"agents", "visibility"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

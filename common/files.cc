@@ -36,6 +36,8 @@ void WriteFileAtomic(const fs::path& path, std::string_view bytes) {
 }
 
 std::string ReadFile(const fs::path& path) {
+  std::error_code ec;
+  CB_CHECK(!fs::is_directory(path, ec), "cannot read " << path.string() << ": it is a folder");
   std::ifstream in(path, std::ios::binary);
   CB_CHECK(in.good(), "cannot read " << path.string() << ": "
                                      << (fs::exists(path) ? std::strerror(errno) : "no such file"));
@@ -54,12 +56,46 @@ void CheckOutputDir(const fs::path& dir, bool force) {
                                                "results or choose another --out");
 }
 
-void PrepareOutputDir(const fs::path& dir, bool force) {
-  CheckOutputDir(dir, force);
+namespace {
+fs::path Normalised(const fs::path& dir) {
+  fs::path p = fs::absolute(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p;
+}
+}  // namespace
+
+StagedDir::StagedDir(const fs::path& dir, bool force) : final_(Normalised(dir)), force_(force) {
+  CheckOutputDir(final_, force_);
+  staging_ = final_.parent_path() / (final_.filename().string() + ".tmp-" +
+                                     std::to_string(::getpid()));
   std::error_code ec;
-  if (fs::exists(dir, ec)) return;
-  fs::create_directories(dir, ec);
+  fs::remove_all(staging_, ec);
+  fs::create_directories(staging_, ec);
   CB_CHECK(!ec, "cannot create output folder " << dir.string() << ": " << ec.message());
+}
+
+StagedDir::~StagedDir() {
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+void StagedDir::Commit() {
+  CheckOutputDir(final_, force_);  // nothing appeared there meanwhile
+  std::error_code ec;
+  const fs::path old = final_.string() + ".old-" + std::to_string(::getpid());
+  const bool replace = fs::exists(final_, ec);
+  if (replace) {
+    fs::rename(final_, old, ec);
+    CB_CHECK(!ec, "cannot replace " << final_.string() << ": " << ec.message());
+  }
+  fs::rename(staging_, final_, ec);
+  if (ec) {
+    if (replace) fs::rename(old, final_);
+    CB_FAIL("cannot write " << final_.string() << ": " << ec.message());
+  }
+  committed_ = true;
+  if (replace) fs::remove_all(old, ec);
 }
 
 }  // namespace crowdbench

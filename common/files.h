@@ -15,12 +15,27 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 /// Reads a whole file. @throws Error "cannot read FILE: reason".
 std::string ReadFile(const std::filesystem::path& path);
 
-/// Throws the error PrepareOutputDir would throw for an existing folder, without creating
-/// anything (to fail before any work starts).
+/// Throws unless `dir` can receive a new run: absent, empty, or replaced with `force`.
 void CheckOutputDir(const std::filesystem::path& dir, bool force);
 
-/// Makes `dir` ready for a new run. An existing non-empty folder is an error unless `force`, in
-/// which case only the files the bench writes are replaced (one by one, atomically).
-void PrepareOutputDir(const std::filesystem::path& dir, bool force);
+/// A run's output folder, filled under a temporary name beside it and put in place by Commit():
+/// an interrupted or failed run leaves the previous folder as it was (and no half-written one);
+/// with `force` an existing folder is replaced whole, so no stale file of an earlier run stays.
+class StagedDir {
+ public:
+  /// @throws Error as CheckOutputDir, or when the temporary folder cannot be created.
+  StagedDir(const std::filesystem::path& dir, bool force);
+  ~StagedDir();  ///< Removes the temporary folder unless committed.
+  StagedDir(const StagedDir&) = delete;
+  StagedDir& operator=(const StagedDir&) = delete;
+  /// Where to write now.
+  const std::filesystem::path& path() const { return staging_; }
+  /// Renames the temporary folder to the final name (replacing the old one).
+  void Commit();
+
+ private:
+  std::filesystem::path final_, staging_;
+  bool force_ = false, committed_ = false;
+};
 
 }  // namespace crowdbench

@@ -10,6 +10,8 @@ namespace crowdbench::crowds {
 namespace {
 
 constexpr double kReferenceHeight_m = 1.75;
+// Kinematic bodies: no contacts (MuJoCo would otherwise collide overlapping people at load).
+constexpr const char* kVisualOnly = "contype=\"0\" conaffinity=\"0\"";
 
 std::string Rgba(const Eigen::Vector3f& c) {
   return Format("%.3f %.3f %.3f 1", c.x(), c.y(), c.z());
@@ -36,18 +38,18 @@ std::string AgentBodyMjcf(const AgentSpec& spec) {
         "  <body name=\"%s_%s\" pos=\"0 %.4f %.4f\"><joint name=\"%s_%s\" type=\"hinge\" "
         "axis=\"0 1 0\"/>\n"
         "    <geom name=\"%s_%s\" type=\"ellipsoid\" pos=\"0 0 %.4f\" size=\"%.4f %.4f %.4f\" "
-        "rgba=\"%s\"/></body>\n",
+        "rgba=\"%s\" %s/></body>\n",
         n.c_str(), part, y, z, n.c_str(), joint, n.c_str(), part, -0.5 * length, radius, radius,
-        0.5 * length, rgba.c_str());
+        0.5 * length, rgba.c_str(), kVisualOnly);
   };
   std::string x = Format("<body name=\"%s\" mocap=\"true\">\n", n.c_str());
   // Torso from the hips (0.87 m) to the shoulders (1.47 m), 0.38 m wide, 0.24 m deep.
   x += Format("  <geom name=\"%s_torso\" type=\"ellipsoid\" pos=\"0 0 %.4f\" "
-              "size=\"%.4f %.4f %.4f\" rgba=\"%s\"/>\n",
-              n.c_str(), 1.17 * s, 0.12 * s, 0.19 * s, 0.30 * s, shirt.c_str());
+              "size=\"%.4f %.4f %.4f\" rgba=\"%s\" %s/>\n",
+              n.c_str(), 1.17 * s, 0.12 * s, 0.19 * s, 0.30 * s, shirt.c_str(), kVisualOnly);
   x += Format("  <geom name=\"%s_head\" type=\"sphere\" pos=\"0 0 %.4f\" size=\"%.4f\" "
-              "rgba=\"%s\"/>\n",
-              n.c_str(), HeadHeight(spec.height_m), 0.105 * s, skin.c_str());
+              "rgba=\"%s\" %s/>\n",
+              n.c_str(), HeadHeight(spec.height_m), 0.105 * s, skin.c_str(), kVisualOnly);
   // Legs hinge at the hips, 0.09 m off the mid-plane at 0.90 m, and reach the floor.
   x += limb("leg_l", "hip_l", 0.09 * s, 0.90 * s, 0.91 * s, 0.075 * s, trousers);
   x += limb("leg_r", "hip_r", -0.09 * s, 0.90 * s, 0.91 * s, 0.075 * s, trousers);

@@ -25,7 +25,8 @@ ScriptedPaths::ScriptedPaths(std::vector<AgentSpec> specs) : specs_(std::move(sp
     std::vector<double> cum{0.0};
     for (size_t i = 1; i < v.size(); ++i) {
       const double len = (v[i] - v[i - 1]).norm();
-      CB_CHECK(len > 1e-6, "agent " << s.id << ": path_m points " << i - 1 << " and " << i
+      CB_CHECK(len > 1e-6, "agent " << s.id << ": path_m points " << i - 1 << " and "
+                                    << (i == s.path_m.size() ? 0 : i)
                                     << " coincide");
       cum.push_back(cum.back() + len);
     }

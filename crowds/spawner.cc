@@ -49,9 +49,12 @@ std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& c, uint64_t seed) {
       return Eigen::Vector2d(rng.Uniform(c.region_min_m.x(), c.region_max_m.x()),
                              rng.Uniform(c.region_min_m.y(), c.region_max_m.y()));
     };
-    const Eigen::Vector2d a = point();
-    Eigen::Vector2d b = point();
-    while ((b - a).norm() < c.min_leg_m) b = point();
+    Eigen::Vector2d a = point(), b = point();
+    for (int tries = 0; (b - a).norm() < c.min_leg_m; ++tries) {
+      CB_CHECK(tries < 10000, "spawner: cannot draw walks of " << c.min_leg_m
+                                                                << " m inside the region");
+      a = point(), b = point();
+    }
     s.path_m = {a, b};
     s.end = PathEnd::kBounce;
     s.speed_mps = std::clamp(rng.Normal(c.speed_mean_mps, c.speed_sd_mps), 0.5, 2.0);

@@ -82,7 +82,9 @@ void DepthSensor::Apply(const cv::Mat& ideal, int frame_index, cv::Mat* depth_m,
   reason->create(ideal.size(), CV_8U);
   if (config_.model == DepthModel::kIdeal) {
     ideal.copyTo(*depth_m);
-    reason->setTo(0);
+    // Only "nothing there" (0) is invalid.
+    cv::compare(ideal, 0.0f, *reason, cv::CMP_LE);
+    reason->setTo(static_cast<uint8_t>(InvalidReason::kTooFar), *reason);
     return;
   }
   const KinectV1Config& k = config_.kinect_v1;
@@ -103,8 +105,10 @@ void DepthSensor::Apply(const cv::Mat& ideal, int frame_index, cv::Mat* depth_m,
     for (int c = 0; c < ideal.cols; ++c) {
       float z = z_in[c];
       if (z < zmin || z > zmax) {
+        // z = 0: nothing was hit, which the sensor sees as out of range far.
         z_out[c] = 0.0f;
-        why[c] = static_cast<uint8_t>(z < zmin ? InvalidReason::kTooNear : InvalidReason::kTooFar);
+        why[c] = static_cast<uint8_t>(z > 0.0f && z < zmin ? InvalidReason::kTooNear
+                                                            : InvalidReason::kTooFar);
         continue;
       }
       if (k.axial_noise) {

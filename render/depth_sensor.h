@@ -1,7 +1,7 @@
 #pragma once
 // Depth sensor models applied to the ideal planar depth of the renderer.
 //
-// Input: ideal depth (CV_32F, metres) and the frame index. Output: measured depth (CV_32F,
+// Input: ideal depth (CV_32F, metres, 0 where nothing was hit) and the frame index. Output: measured depth (CV_32F,
 // metres, 0 = invalid) and a per-pixel reason code (CV_8U, InvalidReason).
 //
 // Kinect v1 (structured light), in this order per pixel:

@@ -20,9 +20,8 @@ struct FrameTimings {
   double sim_ms = 0;           ///< crowd step + kinematics + mjv_updateScene
   double rgb_ms = 0;           ///< colour pass (draw + colour and depth readback)
   double depth_ms = 0;         ///< depth linearisation
-  double segmentation_ms = 0;  ///< id pass + decode (beside the colour pass when threaded)
+  double segmentation_ms = 0;  ///< id pass + decode
   double sensor_ms = 0;        ///< depth sensor model + organised cloud
-  double segmentation_wait_ms = 0;  ///< time the frame waited for the threaded id pass
   double truth_ms = 0;         ///< ground-truth visibility (extra id passes)
   int visibility_passes = 0;
 };
@@ -31,20 +30,13 @@ struct FrameSourceConfig {
   sim::WorldConfig world;
   DepthSensorConfig sensor;
   double frame_rate_hz = 15.0;
-  bool visibility = true;  ///< Off: visible_px and box only (no extra passes).
-  /// Render the segmentation pass on a second thread with its own GL context, beside the colour
-  /// pass. On 2 CPU cores with llvmpipe it gains ~12 % (bench/frame_bench, threaded:1); off by
-  /// default because both threads then call mjv_updateScene on the same mjData.
-  bool threaded_segmentation = false;
+  bool visibility = true;  ///< Off: no silhouette passes; visibility = -1 (not computed).
 };
-
-class SegmentationWorker;
 
 class FrameSource {
  public:
   /// Creates its own EGL context, current on the calling thread.
   explicit FrameSource(const FrameSourceConfig& config);
-  ~FrameSource();
   const Intrinsics& intrinsics() const { return renderer_->intrinsics(); }
   sim::World& world() { return *world_; }
   const std::string& gl_description() const { return egl_->description(); }
@@ -59,7 +51,6 @@ class FrameSource {
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<DepthSensor> sensor_;
-  std::unique_ptr<SegmentationWorker> segmentation_;
   int next_index_ = 0;
   cv::Mat agent_index_, ideal_depth_;
 };

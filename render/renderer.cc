@@ -21,6 +21,12 @@ struct PixelBox {
   }
 };
 
+// Agent index of an id-pass pixel (r + 256 g + 65536 b = segid + 1), or -1.
+inline int AgentAt(const unsigned char* px, const std::vector<int>& segid_agent) {
+  const int id = px[0] + 256 * px[1] + 65536 * px[2] - 1;
+  return id >= 0 && id < static_cast<int>(segid_agent.size()) ? segid_agent[id] : -1;
+}
+
 }  // namespace
 
 Renderer::Renderer(const sim::World& world) {
@@ -67,6 +73,7 @@ void Renderer::UpdateScene(sim::World& world) {
   const double ay = std::atan((0.5 * viewport_.height + 1) / intrinsics_.fy);
   const double cx = std::cos(ax), sx = std::sin(ax), cy = std::cos(ay), sy = std::sin(ay);
   segid_count_ = scene_.ngeom;
+  all_geoms_.assign(scene_.geoms, scene_.geoms + scene_.ngeom);  // silhouettes need them all
   int k = 0;
   for (int i = 0; i < scene_.ngeom; ++i) {
     const mjvGeom& g = scene_.geoms[i];
@@ -105,7 +112,8 @@ void Renderer::RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m) {
     for (int r = row_begin; r < row_end; ++r) {
       const float* src = depth_buffer_.data() + static_cast<size_t>(h - 1 - r) * w;
       float* dst = depth_m->ptr<float>(r);
-      for (int c = 0; c < w; ++c) dst[c] = n / (1.0f - src[c] * k);
+      // The cleared buffer (1.0) means nothing was hit: 0, as for any invalid depth.
+      for (int c = 0; c < w; ++c) dst[c] = src[c] < 1.0f ? n / (1.0f - src[c] * k) : 0.0f;
     }
   });
   timings_.depth_ms = sw.Lap();
@@ -114,8 +122,7 @@ void Renderer::RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m) {
 std::vector<int> Renderer::SegidToAgent(const sim::World& world) const {
   // segids index the scene as mjv_updateScene built it, before culling.
   std::vector<int> table(segid_count_, -1);
-  for (int i = 0; i < scene_.ngeom; ++i) {
-    const mjvGeom& g = scene_.geoms[i];
+  for (const mjvGeom& g : all_geoms_) {
     if (g.objtype == mjOBJ_GEOM && g.objid >= 0) table[g.segid] = world.AgentOfGeom(g.objid);
   }
   return table;
@@ -125,15 +132,11 @@ void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* ag
   const int w = viewport_.width, h = viewport_.height;
   mjr_readPixels(rgb_buffer_.data(), nullptr, viewport_, &context_);
   agent_index->create(h, w, CV_32S);
-  const int nseg = static_cast<int>(segid_agent.size());
   ParallelRows(h, [&](int row_begin, int row_end) {
     for (int r = row_begin; r < row_end; ++r) {
       const unsigned char* src = rgb_buffer_.data() + 3 * static_cast<size_t>(h - 1 - r) * w;
       int32_t* dst = agent_index->ptr<int32_t>(r);
-      for (int c = 0; c < w; ++c) {
-        const int id = src[3 * c] + 256 * src[3 * c + 1] + 65536 * src[3 * c + 2] - 1;
-        dst[c] = (id >= 0 && id < nseg) ? segid_agent[id] : -1;
-      }
+      for (int c = 0; c < w; ++c) dst[c] = AgentAt(src + 3 * c, segid_agent);
     }
   });
 }
@@ -163,7 +166,7 @@ void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index)
 }
 
 void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_index,
-                                  sim::TruthFrame* truth, bool unoccluded_passes) {
+                                  sim::TruthFrame* truth, bool silhouettes) {
   Stopwatch sw;
   const int w = viewport_.width, h = viewport_.height;
   const int n_agents = static_cast<int>(truth->agents.size());
@@ -181,42 +184,47 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
       b.y0 = std::min(b.y0, r), b.y1 = std::max(b.y1, r);
     }
   }
-  if (!unoccluded_passes) {
-    for (int a = 0; a < n_agents; ++a) {
-      truth->agents[a].visible_px = visible[a];
-      truth->agents[a].box = visible[a] > 0 ? boxes[a] : sim::BoxPx{};
-    }
+  for (int a = 0; a < n_agents; ++a) {
+    sim::AgentTruth& t = truth->agents[a];
+    t.visible_px = visible[a];
+    t.box = visible[a] > 0 ? boxes[a] : sim::BoxPx{};
+    t.visibility = silhouettes ? 0.0 : -1.0;  // -1: not computed
+  }
+  timings_.visibility_passes = 0;
+  if (!silhouettes) {
     timings_.visibility_ms = sw.ElapsedMs();
-    timings_.visibility_passes = 0;
     return;
   }
-  // Conservative image box of each agent from its geoms' bounding spheres (geom_rbound).
+
+  // Each agent's window: a conservative pixel box of its whole silhouette, on the image's pixel
+  // grid but not clipped to the image, from its geoms' bounding spheres (geom_rbound).
   const mjModel* m = world.model();
   const mjData* d = const_cast<sim::World&>(world).data();
   const Eigen::Isometry3d X_CW = world.camera().X_WC().inverse();
-  std::vector<std::vector<int>> agent_geoms(n_agents);  // scene geom indices per agent
-  for (int i = 0; i < scene_.ngeom; ++i) {
-    const mjvGeom& g = scene_.geoms[i];
+  // Geoms per agent from the scene before culling: a silhouette may reach past the image.
+  std::vector<std::vector<int>> agent_geoms(n_agents);  // indices into all_geoms_
+  for (size_t i = 0; i < all_geoms_.size(); ++i) {
+    const mjvGeom& g = all_geoms_[i];
     if (g.objtype != mjOBJ_GEOM || g.objid < 0) continue;
     const int a = world.AgentOfGeom(g.objid);
-    if (a >= 0) agent_geoms[a].push_back(i);
+    if (a >= 0) agent_geoms[a].push_back(static_cast<int>(i));
   }
-  std::vector<PixelBox> projected(n_agents);
-  std::vector<bool> in_view(n_agents, false);
+  const PixelBox image{0, 0, w - 1, h - 1};
+  std::vector<PixelBox> window(n_agents);
+  std::vector<bool> in_view(n_agents, false), straddles(n_agents, false);
   for (int a = 0; a < n_agents; ++a) {
     double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
-    bool behind = false, any_front = false;
+    bool any = false;
     for (int i : agent_geoms[a]) {
-      const int gid = scene_.geoms[i].objid;
-      const Eigen::Vector3d c_W(d->geom_xpos[3 * gid], d->geom_xpos[3 * gid + 1],
-                                d->geom_xpos[3 * gid + 2]);
+      const int gid = all_geoms_[i].objid;
+      const Eigen::Vector3d c = X_CW * Eigen::Vector3d(d->geom_xpos[3 * gid], d->geom_xpos[3 * gid + 1],
+                                                      d->geom_xpos[3 * gid + 2]);
       const double rad = m->geom_rbound[gid];
-      const Eigen::Vector3d c = X_CW * c_W;
+      any = true;
       if (c.z() - rad <= near_m_) {
-        behind = true;
+        straddles[a] = true;
         continue;
       }
-      any_front = true;
       // Every point of the sphere has x ≤ c.x + r and c.z − r ≤ z ≤ c.z + r, so x/z is bounded
       // by the two quotients below (and likewise for the minimum and for y).
       const double zn = c.z() - rad, zf = c.z() + rad;
@@ -229,72 +237,110 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
       v0 = std::min(v0, intrinsics_.fy * y_lo + intrinsics_.cy);
       v1 = std::max(v1, intrinsics_.fy * y_hi + intrinsics_.cy);
     }
-    if (!any_front) continue;
-    if (behind) u0 = v0 = -1e9, u1 = v1 = 1e9;  // straddles the camera plane: whole image
-    truth->agents[a].truncated = u0 < 0 || v0 < 0 || u1 > w - 1 || v1 > h - 1;
-    PixelBox b{std::max(0, static_cast<int>(std::floor(u0)) - 1),
-               std::max(0, static_cast<int>(std::floor(v0)) - 1),
-               std::min(w - 1, static_cast<int>(std::ceil(u1)) + 1),
-               std::min(h - 1, static_cast<int>(std::ceil(v1)) + 1)};
-    if (b.x0 > b.x1 || b.y0 > b.y1) continue;
-    projected[a] = b;
+    if (!any) continue;
+    // A body reaching behind the camera has no bounded silhouette: the image is its window.
+    const PixelBox b = straddles[a] ? image
+                                    : PixelBox{static_cast<int>(std::floor(u0)) - 1,
+                                               static_cast<int>(std::floor(v0)) - 1,
+                                               static_cast<int>(std::ceil(u1)) + 1,
+                                               static_cast<int>(std::ceil(v1)) + 1};
+    if (!b.Overlaps(image)) continue;
+    window[a] = b;
     in_view[a] = true;
   }
-  // Greedy packing of agents into passes whose boxes are pairwise disjoint.
-  std::vector<std::vector<int>> passes;
+  // Passes: an agent whose window exceeds the offscreen buffer gets a pass of its own, rendered
+  // at 1/scale resolution; the others are packed greedily into passes whose members' windows
+  // are pairwise disjoint and whose union still fits the buffer.
+  struct Pass {
+    std::vector<int> agents;
+    PixelBox window;
+    int scale = 1;
+  };
+  std::vector<Pass> passes;
+  auto width = [](const PixelBox& b) { return b.x1 - b.x0 + 1; };
+  auto height = [](const PixelBox& b) { return b.y1 - b.y0 + 1; };
+  auto unite = [](const PixelBox& a, const PixelBox& b) {
+    return PixelBox{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
+                    std::max(a.y1, b.y1)};
+  };
   for (int a = 0; a < n_agents; ++a) {
     if (!in_view[a]) continue;
+    const PixelBox& b = window[a];
+    const int scale = std::max({1, (width(b) + w - 1) / w, (height(b) + h - 1) / h});
     bool placed = false;
-    for (auto& pass : passes) {
-      if (std::none_of(pass.begin(), pass.end(),
-                       [&](int o) { return projected[o].Overlaps(projected[a]); })) {
-        pass.push_back(a);
+    if (scale == 1) {
+      for (Pass& p : passes) {
+        if (p.scale != 1) continue;
+        const PixelBox u = unite(p.window, b);
+        if (width(u) > w || height(u) > h) continue;
+        if (std::any_of(p.agents.begin(), p.agents.end(),
+                        [&](int o) { return window[o].Overlaps(b); }))
+          continue;
+        p.agents.push_back(a);
+        p.window = u;
         placed = true;
         break;
       }
     }
-    if (!placed) passes.push_back({a});
+    if (!placed) passes.push_back({{a}, b, scale});
   }
-  std::vector<int> unoccluded(n_agents, 0);
+
+  std::vector<int64_t> silhouette(n_agents, 0), in_image(n_agents, 0);
   if (!passes.empty()) {
     const std::vector<int> segid_agent = SegidToAgent(world);
     const int full_ngeom = scene_.ngeom;
     saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
-    const std::vector<mjvGeom>& saved = saved_geoms_;
+    const mjvGLCamera full[2] = {scene_.camera[0], scene_.camera[1]};
     scene_.flags[mjRND_SEGMENT] = 1;
     scene_.flags[mjRND_IDCOLOR] = 1;
-    for (const auto& pass : passes) {
+    for (const Pass& pass : passes) {
       int k = 0;
-      PixelBox u = projected[pass[0]];
-      for (int a : pass) {
-        for (int i : agent_geoms[a]) scene_.geoms[k++] = saved[i];
-        u.x0 = std::min(u.x0, projected[a].x0), u.x1 = std::max(u.x1, projected[a].x1);
-        u.y0 = std::min(u.y0, projected[a].y0), u.y1 = std::max(u.y1, projected[a].y1);
-      }
+      for (int a : pass.agents)
+        for (int i : agent_geoms[a]) scene_.geoms[k++] = all_geoms_[i];
       scene_.ngeom = k;
-      mjr_render(viewport_, &scene_, &context_);
-      // Read only the pass's box (OpenGL rows count from the bottom).
-      const mjrRect rect{u.x0, h - 1 - u.y1, u.x1 - u.x0 + 1, u.y1 - u.y0 + 1};
+      // The window at 1/scale resolution: a viewport of its size and the frustum narrowed (or
+      // widened) to it. mjr_render sets left/right to frustum_center ± half the viewport's
+      // aspect × height, so each window pixel is exactly an image pixel (scale 1).
+      const int s = pass.scale;
+      const PixelBox& win = pass.window;
+      const mjrRect rect{0, 0, (width(win) + s - 1) / s, (height(win) + s - 1) / s};
+      for (int e = 0; e < 2; ++e) {
+        const float px = (full[e].frustum_top - full[e].frustum_bottom) / h;  // at near plane
+        const float left = full[e].frustum_center - 0.5f * px * w;
+        mjvGLCamera& cam = scene_.camera[e];
+        cam.frustum_top = full[e].frustum_top - px * win.y0;
+        cam.frustum_bottom = cam.frustum_top - px * s * rect.height;
+        cam.frustum_center = left + px * (win.x0 + 0.5f * s * rect.width);
+      }
+      mjr_render(rect, &scene_, &context_);
       mjr_readPixels(rgb_buffer_.data(), nullptr, rect, &context_);
-      const int n = rect.width * rect.height;
-      for (int p = 0; p < n; ++p) {
-        const unsigned char* px = rgb_buffer_.data() + 3 * p;
-        const int id = px[0] + 256 * px[1] + 65536 * px[2] - 1;
-        if (id >= 0 && id < static_cast<int>(segid_agent.size()) && segid_agent[id] >= 0)
-          ++unoccluded[segid_agent[id]];
+      for (int jb = 0; jb < rect.height; ++jb) {
+        const int y = win.y0 + (rect.height - 1 - jb) * s;  // image row (OpenGL counts up)
+        const unsigned char* row = rgb_buffer_.data() + 3 * static_cast<size_t>(jb) * rect.width;
+        for (int i = 0; i < rect.width; ++i) {
+          const int a = AgentAt(row + 3 * i, segid_agent);
+          if (a < 0) continue;
+          const int x = win.x0 + i * s;
+          silhouette[a] += s * s;
+          if (x >= 0 && x < w && y >= 0 && y < h) in_image[a] += s * s;
+        }
       }
     }
-    std::copy(saved.begin(), saved.end(), scene_.geoms);
+    scene_.camera[0] = full[0];
+    scene_.camera[1] = full[1];
+    std::copy(saved_geoms_.begin(), saved_geoms_.end(), scene_.geoms);
     scene_.ngeom = full_ngeom;
     scene_.flags[mjRND_SEGMENT] = 0;
     scene_.flags[mjRND_IDCOLOR] = 0;
   }
   for (int a = 0; a < n_agents; ++a) {
     sim::AgentTruth& t = truth->agents[a];
-    t.visible_px = visible[a];
-    t.unoccluded_px = std::max(unoccluded[a], visible[a]);
-    t.visibility = t.unoccluded_px > 0 ? static_cast<double>(visible[a]) / t.unoccluded_px : 0.0;
-    t.box = visible[a] > 0 ? boxes[a] : sim::BoxPx{};
+    // Rasterising a window and the full image can differ on a few edge pixels: never let the
+    // silhouette be smaller than what is seen.
+    t.unoccluded_px = static_cast<int>(std::max<int64_t>(in_image[a], visible[a]));
+    t.silhouette_px = static_cast<int>(std::max<int64_t>(silhouette[a], t.unoccluded_px));
+    t.visibility = t.silhouette_px > 0 ? static_cast<double>(visible[a]) / t.silhouette_px : 0.0;
+    t.truncated = straddles[a] || t.silhouette_px > t.unoccluded_px;
   }
   timings_.visibility_ms = sw.ElapsedMs();
   timings_.visibility_passes = static_cast<int>(passes.size());

@@ -44,15 +44,16 @@ class Renderer {
 
   /// Builds the abstract scene from the world's current state. Call once per frame first.
   void UpdateScene(sim::World& world);
-  /// One draw gives colour and depth. Depth beyond the far plane (nothing hit) reads as far_m().
+  /// One draw gives colour and depth. Where nothing was hit, depth is 0.
   void RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m);
   /// Flat-shaded id render; each pixel gets the index of the agent it shows, or -1.
   void RenderSegmentation(const sim::World& world, cv::Mat* agent_index);
-  /// Fills visible_px and box from `agent_index`; with `unoccluded` also unoccluded_px,
-  /// visibility and truncated. Unoccluded silhouettes come from id renders of the agents alone,
-  /// several agents per pass when their conservative image boxes do not overlap.
+  /// Fills visible_px and box from `agent_index`; with `silhouettes` also unoccluded_px,
+  /// silhouette_px, visibility and truncated (else visibility = -1). Silhouettes come from id
+  /// renders of the agents alone through windows that may reach past the image border, several
+  /// agents per pass when their windows do not overlap. See docs/ground_truth.md.
   void AnnotateVisibility(const sim::World& world, const cv::Mat& agent_index,
-                          sim::TruthFrame* truth, bool unoccluded = true);
+                          sim::TruthFrame* truth, bool silhouettes = true);
 
   const RenderTimings& timings() const { return timings_; }
 
@@ -70,6 +71,7 @@ class Renderer {
   std::vector<unsigned char> rgb_buffer_;
   std::vector<float> depth_buffer_;
   std::vector<mjvGeom> saved_geoms_;
+  std::vector<mjvGeom> all_geoms_;  // the scene before frustum culling
   int segid_count_ = 0;  // scene size before culling: segids run up to it
   RenderTimings timings_;
 };

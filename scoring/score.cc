@@ -4,12 +4,15 @@
 #include <cmath>
 #include <limits>
 
+#include "common/stats.h"
+
 namespace crowdbench::scoring {
 
 int AgentRequirement(const sim::AgentTruth& a, const ScoringConfig& c) {
   if (a.visible_px <= 0) return 0;
-  if (a.visibility >= c.min_visibility && a.visible_px >= c.min_visible_px) return 2;
-  return 1;
+  const int px = c.require_valid_depth ? a.valid_depth_px : a.visible_px;
+  const bool visible_enough = a.visibility < 0 || a.visibility >= c.min_visibility;
+  return visible_enough && px >= c.min_visible_px ? 2 : 1;
 }
 
 // Hungarian method (Kuhn–Munkres, O(n³), potentials form) on a square matrix padded with a
@@ -126,18 +129,19 @@ Summary Summarise(const std::vector<FrameScore>& frames) {
     s.tp += f.tp, s.fp += f.fp, s.fn += f.fn, s.ignored += f.ignored;
     for (const Match& m : f.matches) errors.push_back(m.error_m);
   }
-  s.recall = (s.tp + s.fn) ? static_cast<double>(s.tp) / (s.tp + s.fn) : 1.0;
-  s.precision = (s.tp + s.fp) ? static_cast<double>(s.tp) / (s.tp + s.fp) : 1.0;
-  s.f1 = (s.recall + s.precision) > 0 ? 2 * s.recall * s.precision / (s.recall + s.precision) : 0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.recall = (s.tp + s.fn) ? static_cast<double>(s.tp) / (s.tp + s.fn) : nan;
+  s.precision = (s.tp + s.fp) ? static_cast<double>(s.tp) / (s.tp + s.fp) : nan;
+  s.f1 = std::isnan(s.recall) || std::isnan(s.precision) ? nan
+         : (s.recall + s.precision) > 0 ? 2 * s.recall * s.precision / (s.recall + s.precision)
+                                        : 0.0;
   if (!errors.empty()) {
     double sum = 0, sq = 0;
     for (double e : errors) sum += e, sq += e * e;
     s.mean_error_m = sum / errors.size();
     s.rmse_m = std::sqrt(sq / errors.size());
-    std::sort(errors.begin(), errors.end());
-    const size_t n = errors.size();
-    s.median_error_m = n % 2 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
-    s.p95_error_m = errors[std::min(n - 1, static_cast<size_t>(std::ceil(0.95 * n)) - 1)];
+    s.median_error_m = Median(errors);
+    s.p95_error_m = Percentile(errors, 0.95);
   }
   return s;
 }

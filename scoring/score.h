@@ -4,9 +4,12 @@
 // Detections are matched one-to-one to ground-truth agents on the floor plane by an optimal
 // assignment (Hungarian method on Euclidean distance, pairs farther than match_radius_m are not
 // allowed). Which agents count:
-//   required — visibility ≥ min_visibility and visible_px ≥ min_visible_px: a miss is a FN;
+//   required — visibility ≥ min_visibility and ≥ min_visible_px visible pixels (with
+//              require_valid_depth, only pixels where the depth sensor measures count, so a
+//              person beyond the sensor's range is not required): a miss is a FN;
 //   optional — seen a little (visible_px > 0) but not required: a match is neither TP nor FP;
 //   hidden   — not seen at all: never counted.
+// When visibility was not computed (-1), the pixel count alone decides.
 // Detections are first matched to required agents; left-over detections may then match
 // optional agents (ignored); the rest are false positives.
 
@@ -23,6 +26,7 @@ struct ScoringConfig {
   double match_radius_m = 0.5;
   double min_visibility = 0.25;
   int min_visible_px = 150;
+  bool require_valid_depth = true;
 };
 
 /// One matched pair.
@@ -59,7 +63,8 @@ FrameScore ScoreFrame(const sim::TruthFrame& truth, const perception::Perception
 struct Summary {
   int frames = 0;
   int tp = 0, fp = 0, fn = 0, ignored = 0;
-  double recall = 0, precision = 0, f1 = 0;  ///< Micro-averaged over frames (0/0 → 1).
+  /// Micro-averaged over frames; NaN when undefined (nothing to find, or nothing reported).
+  double recall = 0, precision = 0, f1 = 0;
   double mean_error_m = 0, median_error_m = 0, rmse_m = 0, p95_error_m = 0;
 };
 

@@ -1,8 +1,8 @@
 #pragma once
 // Exact ground truth of one frame: every agent in the world, whether or not the sensor sees it.
 // Positions and velocities come from the motion model (never from differencing); the image
-// fields (visible_px, unoccluded_px, visibility, box) are filled from the segmentation render
-// of the same frame by render::AnnotateVisibility. Definitions: docs/ground_truth.md.
+// fields (visible_px, unoccluded_px, silhouette_px, visibility, box, valid_depth_px) are filled
+// from the renders of the same frame by render::FrameSource. Definitions: docs/ground_truth.md.
 
 #include <Eigen/Core>
 #include <string>
@@ -27,9 +27,13 @@ struct AgentTruth {
   double centroid_depth_m = 0.0;     ///< Planar depth (camera z) of centroid_W; ≤ 0: behind.
   int visible_px = 0;     ///< Pixels of the agent in the full segmentation render.
   int unoccluded_px = 0;  ///< Pixels it would cover inside the image with nothing in front.
-  double visibility = 0.0;  ///< visible_px / unoccluded_px (0 when out of view).
-  bool truncated = false;   ///< The agent's silhouette may reach past the image border.
+  int silhouette_px = 0;  ///< Its whole silhouette, inside and outside the image, at image scale.
+  /// visible_px / silhouette_px: the share of the agent the sensor sees (0 when out of view;
+  /// -1 when silhouettes were not computed).
+  double visibility = 0.0;
+  bool truncated = false;   ///< Part of the silhouette lies outside the image.
   BoxPx box;                ///< Bounding box of the visible pixels.
+  int valid_depth_px = 0;   ///< Visible pixels where the depth sensor gives a valid value.
 };
 
 struct TruthFrame {

@@ -59,6 +59,8 @@ std::string BuildMjcf(const WorldConfig& c) {
   x.precision(9);
   x << "<mujoco model=\"crowdbench\">\n"
     << "<compiler angle=\"radian\"/>\n"
+    // Motion is kinematic: no contacts, no dynamics beyond kinematics.
+    << "<option><flag contact=\"disable\" gravity=\"disable\"/></option>\n"
     // Pinned: MuJoCo would otherwise derive extent from the geoms, and the depth
     // linearisation (znear, zfar are relative to it) would change with the crowd.
     << "<statistic extent=\"" << extent << "\" center=\"" << mid.x() << " " << mid.y()
@@ -119,13 +121,14 @@ World::World(const WorldConfig& config) : config_(config) {
     root_agent[body] = static_cast<int>(i);
   }
   geom_agent_.assign(model_->ngeom, -1);
-  geom_can_hide_.assign(model_->ngeom, true);
+  geom_hides_.assign(model_->ngeom, Hides::kAlways);
   for (int g = 0; g < model_->ngeom; ++g) {
     auto it = root_agent.find(model_->body_rootid[model_->geom_bodyid[g]]);
     if (it != root_agent.end()) geom_agent_[g] = it->second;
     const char* name = mj_id2name(model_, mjOBJ_GEOM, g);
     const std::string n = name ? name : "";
-    if (n == "floor" || n.rfind("wall_", 0) == 0) geom_can_hide_[g] = false;
+    if (n == "floor") geom_hides_[g] = Hides::kNever;
+    if (n.rfind("wall_", 0) == 0) geom_hides_[g] = Hides::kWhenAgentsOutside;
   }
   WritePoses();
 }
@@ -156,6 +159,14 @@ void World::WritePoses() {
     double angles[crowds::kPersonJoints];
     crowds::GaitJointAngles(s, config_.agents[i].height_m, angles);
     for (int j = 0; j < crowds::kPersonJoints; ++j) data_->qpos[agent_qpos_[i] + j] = angles[j];
+  }
+  agents_inside_hall_ = true;
+  for (size_t i = 0; i < states.size(); ++i) {
+    const double r = crowds::FootprintRadius(config_.agents[i].height_m) + 0.2;  // + arm swing
+    const Eigen::Vector2d& p = states[i].p_W;
+    if ((p.array() - r < config_.hall.min_m.array()).any() ||
+        (p.array() + r > config_.hall.max_m.array()).any())
+      agents_inside_hall_ = false;
   }
   data_->time = motion_->time_s();
   mj_kinematics(model_, data_);

@@ -73,10 +73,14 @@ class World {
   const std::vector<crowds::AgentState>& agent_states() const { return motion_->states(); }
   /// Index into agent_states() of the agent owning `geom_id`, or -1 for the static scene.
   int AgentOfGeom(int geom_id) const { return geom_agent_[geom_id]; }
-  /// False for the floor and the hall's walls: with the sensor and every agent inside the hall
-  /// (checked at construction), a segment from the sensor to an agent never crosses them, so
-  /// id passes may leave them out without changing a single agent pixel.
-  bool GeomCanHideAgents(int geom_id) const { return geom_can_hide_[geom_id]; }
+  /// Whether a geom may stand between the sensor and an agent now. Never the floor (sensor and
+  /// agents are above it); the walls only while some agent's footprint leaves the hall (the
+  /// sensor is inside it, checked at construction). Id passes leave out the rest: they change
+  /// no agent pixel.
+  bool GeomCanHideAgents(int geom_id) const {
+    return geom_hides_[geom_id] == Hides::kAlways ||
+           (geom_hides_[geom_id] == Hides::kWhenAgentsOutside && !agents_inside_hall_);
+  }
 
   /// Kinematic ground truth of the current instant (image fields left empty).
   TruthFrame Truth(int frame_index) const;
@@ -92,7 +96,9 @@ class World {
   std::vector<int> agent_mocap_;      // per agent: mocap index
   std::vector<int> agent_qpos_;       // per agent: first qpos address of its joints
   std::vector<int> geom_agent_;       // per geom: agent index or -1
-  std::vector<bool> geom_can_hide_;   // per geom: may stand between the sensor and an agent
+  enum class Hides : uint8_t { kNever, kWhenAgentsOutside, kAlways };
+  std::vector<Hides> geom_hides_;     // per geom: may it stand between the sensor and an agent
+  bool agents_inside_hall_ = true;
 };
 
 /// The MJCF text of a world, for inspection (`crowdbench run` writes it as scene.xml).

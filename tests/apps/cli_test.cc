@@ -93,6 +93,33 @@ TEST(CliTest, NoEglDisplayIsOneLineAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir));
 }
 
+TEST(CliTest, CommandLineErrorsAreOneLine) {
+  for (const char* args : {"run --frames 0", "run --seed -1", "run --bogus", "",
+                           "validate tests/data"}) {
+    const Result r = Crowdbench(args);
+    EXPECT_EQ(r.exit_code, 1) << args << ": " << r.out;
+    EXPECT_EQ(Lines(r.out), 1) << args << ": " << r.out;
+    EXPECT_EQ(r.out.rfind("crowdbench: error: ", 0), 0u) << r.out;
+  }
+}
+
+TEST(CliTest, ForceReplacesTheWholeFolder) {
+  const fs::path dir = fs::temp_directory_path() / "crowdbench_cli_force";
+  fs::remove_all(dir);
+  Result r = Crowdbench("run --frames 3 --save-frames --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "frames" / "000002_overlay.png"));
+  r = Crowdbench("run --frames 1 --force --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "frames"));  // no stale images of the earlier run
+  EXPECT_TRUE(fs::exists(dir / "report.json"));
+  // No temporary folder is left beside it.
+  for (const auto& e : fs::directory_iterator(dir.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find("crowdbench_cli_force."), std::string::npos)
+        << e.path();
+  fs::remove_all(dir);
+}
+
 TEST(CliTest, HelpAndValidate) {
   Result r = Crowdbench("--help");
   EXPECT_EQ(r.exit_code, 0);

@@ -261,7 +261,7 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("perception: {methods: [hog]}\n"),
                   "perception.methods[0]: unknown method \"hog\" (allowed: euclidean_clusters)");
   EXPECT_CONTAINS(ErrorOf("spawner: {count: 3, region_min_m: [0, 0], region_max_m: [1, 1]}\n"),
-                  "t.yaml:1:10: spawner.min_leg_m: 2 (the default) is too long for the region: at most 3/4 of its diagonal, 1.06 m");
+                  "t.yaml:1:10: spawner.min_leg_m: 2 (the default) is too long for the region: at most half its diagonal, 0.707 m");
   EXPECT_CONTAINS(ErrorOf("a: 1\n---\nb: 2\n"), "t.yaml:3:1: a scenario holds one YAML document");
 
   // An empty method list is allowed, and the model switch works.

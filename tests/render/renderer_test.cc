@@ -188,6 +188,34 @@ TEST_F(RendererTest, AgentBehindPillarIsInViewButNotVisible) {
   EXPECT_NEAR(truth.agents[1].visibility, 1.0, 1e-9);
 }
 
+// An agent whose axis lies on the ray through the left image border is half in the picture:
+// visibility counts the whole silhouette, so about half of the agent is seen.
+TEST_F(RendererTest, AgentHalfOutOfTheImageHasHalfVisibility) {
+  sim::WorldConfig c = OpenHall();
+  const Intrinsics k = Intrinsics::FromFovy(c.camera.fovy_deg, 640, 480);
+  const double depth = 4.0;
+  const double left_edge_y = (k.cx + 0.5) / k.fx * depth;  // world +y is image left
+  c.agents = {Standing(1, depth, left_edge_y)};
+  const sim::TruthFrame truth = TruthOf(c);
+  const sim::AgentTruth& a = truth.agents[0];
+  EXPECT_TRUE(a.truncated);
+  EXPECT_NEAR(a.visibility, 0.5, kVisibilityTolerance);
+  EXPECT_NEAR(static_cast<double>(a.unoccluded_px) / a.silhouette_px, 0.5, kVisibilityTolerance);
+  EXPECT_EQ(a.unoccluded_px, a.visible_px);  // nothing in front of it
+  EXPECT_EQ(a.box.x0, 0);
+}
+
+// An agent outside the hall, behind a wall, is not visible (the walls stay in the id pass).
+TEST_F(RendererTest, AgentBehindTheHallWallIsHidden) {
+  sim::WorldConfig c = OpenHall();
+  c.hall.max_m = {4.0, 10.0};
+  c.agents = {Standing(1, 5.0, 0.0), Standing(2, 3.0, 1.0)};
+  const sim::TruthFrame truth = TruthOf(c);
+  EXPECT_EQ(truth.agents[0].visible_px, 0);
+  EXPECT_GT(truth.agents[0].silhouette_px, 1000);
+  EXPECT_NEAR(truth.agents[1].visibility, 1.0, 1e-9);
+}
+
 TEST_F(RendererTest, DepthAndSegmentationAgree) {
   sim::WorldConfig c = OpenHall();
   c.agents = {Standing(1, 3.0, 0.3)};

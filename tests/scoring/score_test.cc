@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 
 #include "common/rng.h"
 
@@ -14,6 +16,7 @@ sim::AgentTruth Agent(int id, double x, double y, int visible_px, double visibil
   a.id = id;
   a.p_W = {x, y};
   a.visible_px = visible_px;
+  a.valid_depth_px = visible_px;
   a.unoccluded_px = visibility > 0 ? static_cast<int>(visible_px / visibility) : 1000;
   a.visibility = visibility;
   return a;
@@ -98,6 +101,33 @@ TEST(ScoreFrameTest, OneToOneMatching) {
   const FrameScore s = ScoreFrame(t, out, config);
   EXPECT_EQ(s.tp, 1);
   EXPECT_EQ(s.fp, 1);
+}
+
+TEST(AgentRequirementTest, DepthRangeAndUncomputedVisibility) {
+  ScoringConfig config;
+  sim::AgentTruth far = Agent(1, 8, 0, 3000, 1.0);
+  far.valid_depth_px = 0;  // beyond the sensor's range: seen in the image, not measured
+  EXPECT_EQ(AgentRequirement(far, config), 1);
+  config.require_valid_depth = false;
+  EXPECT_EQ(AgentRequirement(far, config), 2);
+  sim::AgentTruth unknown = Agent(2, 3, 0, 3000, 1.0);
+  unknown.visibility = -1;  // silhouettes not computed: the pixel count decides
+  EXPECT_EQ(AgentRequirement(unknown, config), 2);
+  unknown.visible_px = unknown.valid_depth_px = 100;
+  EXPECT_EQ(AgentRequirement(unknown, config), 1);
+}
+
+TEST(SummariseTest, UndefinedRatiosAreNaN) {
+  FrameScore empty;
+  const Summary s = Summarise({empty});
+  EXPECT_TRUE(std::isnan(s.recall));
+  EXPECT_TRUE(std::isnan(s.precision));
+  EXPECT_TRUE(std::isnan(s.f1));
+  FrameScore only_fp;
+  only_fp.fp = 2;
+  const Summary t = Summarise({only_fp});
+  EXPECT_TRUE(std::isnan(t.recall));
+  EXPECT_EQ(t.precision, 0.0);
 }
 
 TEST(SummariseTest, MicroAveragesAndErrorStatistics) {
