@@ -20,7 +20,7 @@ std::string Rgba(const Eigen::Vector3f& c) {
 }  // namespace
 
 double StrideLength(double height_m) { return 2.0 * 0.415 * height_m; }
-double HeadHeight(double height_m) { return 1.63 / kReferenceHeight_m * height_m; }
+double HeadHeight(double height_m) { return 1.635 / kReferenceHeight_m * height_m; }
 double CentroidHeight(double height_m) { return 0.5 * height_m; }
 double FootprintRadius(double height_m) { return 0.23 / kReferenceHeight_m * height_m; }
 
@@ -43,13 +43,14 @@ std::string AgentBodyMjcf(const AgentSpec& spec) {
         0.5 * length, rgba.c_str(), kVisualOnly);
   };
   std::string x = Format("<body name=\"%s\" mocap=\"true\">\n", n.c_str());
-  // Torso from the hips (0.87 m) to the shoulders (1.47 m), 0.38 m wide, 0.24 m deep.
+  // Torso from the hips (0.88 m) to the base of the neck (1.52 m), 0.38 m wide, 0.24 m deep;
+  // its narrowing top stands for the neck.
   x += Format("  <geom name=\"%s_torso\" type=\"ellipsoid\" pos=\"0 0 %.4f\" "
               "size=\"%.4f %.4f %.4f\" rgba=\"%s\" %s/>\n",
-              n.c_str(), 1.17 * s, 0.12 * s, 0.19 * s, 0.30 * s, shirt.c_str(), kVisualOnly);
+              n.c_str(), 1.20 * s, 0.12 * s, 0.19 * s, 0.32 * s, shirt.c_str(), kVisualOnly);
   x += Format("  <geom name=\"%s_head\" type=\"sphere\" pos=\"0 0 %.4f\" size=\"%.4f\" "
               "rgba=\"%s\" %s/>\n",
-              n.c_str(), HeadHeight(spec.height_m), 0.105 * s, skin.c_str(), kVisualOnly);
+              n.c_str(), HeadHeight(spec.height_m), 0.11 * s, skin.c_str(), kVisualOnly);
   // Legs hinge at the hips, 0.09 m off the mid-plane at 0.90 m, and reach the floor.
   x += limb("leg_l", "hip_l", 0.09 * s, 0.90 * s, 0.91 * s, 0.075 * s, trousers);
   x += limb("leg_r", "hip_r", -0.09 * s, 0.90 * s, 0.91 * s, 0.075 * s, trousers);
