@@ -42,7 +42,8 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   t.sensor_ms = sw.Lap();
 
   *truth = world_->Truth(frame->index);
-  renderer_->AnnotateVisibility(*world_, agent_index_, truth, config_.visibility);
+  renderer_->AnnotateVisibility(*world_, agent_index_, ideal_depth_, truth,
+                                config_.visibility);
   // Visible pixels the sensor measures: an agent beyond the range is seen but not measured.
   for (int r = 0; r < agent_index_.rows; ++r) {
     const int32_t* a = agent_index_.ptr<int32_t>(r);

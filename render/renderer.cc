@@ -13,6 +13,7 @@ namespace crowdbench::render {
 namespace {
 
 constexpr int kMaxGeoms = 20000;
+constexpr int kSceneOccluder = -2;  // id-pass pixel of a static geom that can hide agents
 
 struct PixelBox {
   int x0, y0, x1, y1;  // inclusive
@@ -21,7 +22,7 @@ struct PixelBox {
   }
 };
 
-// Agent index of an id-pass pixel (r + 256 g + 65536 b = segid + 1), or -1.
+// Agent index of an id-pass pixel (r + 256 g + 65536 b = segid + 1), kSceneOccluder, or -1.
 inline int AgentAt(const unsigned char* px, const std::vector<int>& segid_agent) {
   const int id = px[0] + 256 * px[1] + 65536 * px[2] - 1;
   return id >= 0 && id < static_cast<int>(segid_agent.size()) ? segid_agent[id] : -1;
@@ -123,7 +124,9 @@ std::vector<int> Renderer::SegidToAgent(const sim::World& world) const {
   // segids index the scene as mjv_updateScene built it, before culling.
   std::vector<int> table(segid_count_, -1);
   for (const mjvGeom& g : all_geoms_) {
-    if (g.objtype == mjOBJ_GEOM && g.objid >= 0) table[g.segid] = world.AgentOfGeom(g.objid);
+    if (g.objtype != mjOBJ_GEOM || g.objid < 0) continue;
+    const int agent = world.AgentOfGeom(g.objid);
+    table[g.segid] = agent >= 0 ? agent : kSceneOccluder;
   }
   return table;
 }
@@ -166,7 +169,8 @@ void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index)
 }
 
 void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_index,
-                                  sim::TruthFrame* truth, bool silhouettes) {
+                                  const cv::Mat& depth_m, sim::TruthFrame* truth,
+                                  bool silhouettes) {
   Stopwatch sw;
   const int w = viewport_.width, h = viewport_.height;
   const int n_agents = static_cast<int>(truth->agents.size());
@@ -212,6 +216,7 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
   const PixelBox image{0, 0, w - 1, h - 1};
   std::vector<PixelBox> window(n_agents);
   std::vector<bool> in_view(n_agents, false), straddles(n_agents, false);
+  std::vector<double> far_z(n_agents, 0.0);  // farthest camera z any point of the agent has
   for (int a = 0; a < n_agents; ++a) {
     double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
     bool any = false;
@@ -221,6 +226,7 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
                                                       d->geom_xpos[3 * gid + 2]);
       const double rad = m->geom_rbound[gid];
       any = true;
+      far_z[a] = std::max(far_z[a], c.z() + rad);
       if (c.z() - rad <= near_m_) {
         straddles[a] = true;
         continue;
@@ -248,6 +254,30 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
     window[a] = b;
     in_view[a] = true;
   }
+  // No pass is needed for an agent whose window lies inside the image and holds no pixel of
+  // another agent or of an occluder nearer than the agent's farthest point: nothing can hide any
+  // part of it, so its silhouette is what is seen. (The test only ever sends agents to a pass
+  // needlessly, never the other way.)
+  std::vector<bool> needs_pass(n_agents, false);
+  for (int a = 0; a < n_agents; ++a) {
+    if (!in_view[a]) continue;
+    const PixelBox& b = window[a];
+    if (straddles[a] || b.x0 < 0 || b.y0 < 0 || b.x1 >= w || b.y1 >= h) {
+      needs_pass[a] = true;
+      continue;
+    }
+    const float z_far = static_cast<float>(far_z[a]);
+    for (int r = b.y0; r <= b.y1 && !needs_pass[a]; ++r) {
+      const int32_t* who = agent_index.ptr<int32_t>(r);
+      const float* z = depth_m.ptr<float>(r);
+      for (int c = b.x0; c <= b.x1; ++c) {
+        if (who[c] != a && who[c] != -1 && z[c] < z_far) {
+          needs_pass[a] = true;
+          break;
+        }
+      }
+    }
+  }
   // Passes: an agent whose window exceeds the offscreen buffer gets a pass of its own, rendered
   // at 1/scale resolution; the others are packed greedily into passes whose members' windows
   // are pairwise disjoint and whose union still fits the buffer.
@@ -263,8 +293,13 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
     return PixelBox{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
                     std::max(a.y1, b.y1)};
   };
+  std::vector<int64_t> silhouette(n_agents, 0), in_image(n_agents, 0);
   for (int a = 0; a < n_agents; ++a) {
     if (!in_view[a]) continue;
+    if (!needs_pass[a]) {
+      silhouette[a] = in_image[a] = visible[a];
+      continue;
+    }
     const PixelBox& b = window[a];
     const int scale = std::max({1, (width(b) + w - 1) / w, (height(b) + h - 1) / h});
     bool placed = false;
@@ -285,7 +320,6 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
     if (!placed) passes.push_back({{a}, b, scale});
   }
 
-  std::vector<int64_t> silhouette(n_agents, 0), in_image(n_agents, 0);
   if (!passes.empty()) {
     const std::vector<int> segid_agent = SegidToAgent(world);
     const int full_ngeom = scene_.ngeom;
@@ -319,7 +353,7 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
         const unsigned char* row = rgb_buffer_.data() + 3 * static_cast<size_t>(jb) * rect.width;
         for (int i = 0; i < rect.width; ++i) {
           const int a = AgentAt(row + 3 * i, segid_agent);
-          if (a < 0) continue;
+          if (a < 0 || !needs_pass[a]) continue;
           const int x = win.x0 + i * s;
           silhouette[a] += s * s;
           if (x >= 0 && x < w && y >= 0 && y < h) in_image[a] += s * s;

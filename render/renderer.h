@@ -46,14 +46,17 @@ class Renderer {
   void UpdateScene(sim::World& world);
   /// One draw gives colour and depth. Where nothing was hit, depth is 0.
   void RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m);
-  /// Flat-shaded id render; each pixel gets the index of the agent it shows, or -1.
+  /// Flat-shaded id render; each pixel gets the index of the agent it shows, -2 for a static geom
+  /// that can hide agents (pillar), or -1 (nothing, floor, walls).
   void RenderSegmentation(const sim::World& world, cv::Mat* agent_index);
   /// Fills visible_px and box from `agent_index`; with `silhouettes` also unoccluded_px,
   /// silhouette_px, visibility and truncated (else visibility = -1). Silhouettes come from id
   /// renders of the agents alone through windows that may reach past the image border, several
   /// agents per pass when their windows do not overlap. See docs/ground_truth.md.
+  /// `depth_m`: the ideal depth of the same frame (it spares passes for agents that nothing can
+  /// hide).
   void AnnotateVisibility(const sim::World& world, const cv::Mat& agent_index,
-                          sim::TruthFrame* truth, bool silhouettes = true);
+                          const cv::Mat& depth_m, sim::TruthFrame* truth, bool silhouettes = true);
 
   const RenderTimings& timings() const { return timings_; }
 

@@ -27,7 +27,9 @@ struct SensorFrame {
 
 /// Ground-truth images of the same frame (for scoring and export; never given to perception).
 struct TruthImages {
-  cv::Mat agent_index;    ///< CV_32S, index into TruthFrame::agents, -1 = scene/background.
+  /// CV_32S, index into TruthFrame::agents; -2 = a static geom that can hide people (pillar);
+  /// -1 = nothing, floor or walls.
+  cv::Mat agent_index;
   cv::Mat ideal_depth_m;  ///< CV_32F noise-free planar depth (m).
 };
 

@@ -120,10 +120,11 @@ sim::TruthFrame TruthOf(const sim::WorldConfig& c) {
   sim::World world(c);
   Renderer renderer(world);
   renderer.UpdateScene(world);
-  cv::Mat index;
+  cv::Mat bgr, depth, index;
+  renderer.RenderColorDepth(&bgr, &depth);
   renderer.RenderSegmentation(world, &index);
   sim::TruthFrame truth = world.Truth(0);
-  renderer.AnnotateVisibility(world, index, &truth);
+  renderer.AnnotateVisibility(world, index, depth, &truth);
   return truth;
 }
 
