@@ -47,7 +47,7 @@ class Renderer {
   /// One draw gives colour and depth. Where nothing was hit, depth is 0.
   void RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m);
   /// Flat-shaded id render; each pixel gets the index of the agent it shows, -2 for a static geom
-  /// that can hide agents (pillar), or -1 (nothing, floor, walls).
+  /// that can hide agents (see World::GeomCanHideAgents), or -1.
   void RenderSegmentation(const sim::World& world, cv::Mat* agent_index);
   /// Fills visible_px and box from `agent_index`; with `silhouettes` also unoccluded_px,
   /// silhouette_px, visibility and truncated (else visibility = -1). Silhouettes come from id

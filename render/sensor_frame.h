@@ -27,8 +27,8 @@ struct SensorFrame {
 
 /// Ground-truth images of the same frame (for scoring and export; never given to perception).
 struct TruthImages {
-  /// CV_32S, index into TruthFrame::agents; -2 = a static geom that can hide people (pillar);
-  /// -1 = nothing, floor or walls.
+  /// CV_32S, index into TruthFrame::agents; -2 = a static geom that can hide people (a pillar;
+  /// the walls while someone is outside the hall); -1 = nothing, the floor, the other walls.
   cv::Mat agent_index;
   cv::Mat ideal_depth_m;  ///< CV_32F noise-free planar depth (m).
 };
