@@ -465,3 +465,30 @@ TEST(ScenarioTest, SeedOverrideThroughEmitter) {
 
 }  // namespace
 }  // namespace crowdbench::apps
+
+namespace crowdbench::apps {
+namespace {
+
+TEST(ScenarioTest, SensorMustStandInsideTheHall) {
+  EXPECT_EQ(ErrorOf("sensor: {position_m: [-5, 0]}\n"),
+            "t.yaml:1:22: sensor.position_m: [-5, 0] lies outside the hall [-2, -8] to [18, 8]");
+  EXPECT_EQ(ErrorOf("sensor: {height_m: 4}\n"),
+            "t.yaml:1:20: sensor.height_m: 4 is not below the hall's wall_height_m 3");
+  // The default position (0, 0) outside a hall that does not contain it.
+  EXPECT_NE(ErrorOf("scene: {hall: {min_m: [1, 1], max_m: [9, 9]}}\n")
+                .find("sensor.position_m (the default) [0, 0] lies outside the hall"),
+            std::string::npos);
+}
+
+TEST(ScenarioTest, LoopRepeatingItsStartAndPathLikeNamesAreRefused) {
+  EXPECT_NE(ErrorOf("agents:\n  - {path_m: [[1, 0], [2, 0], [1, 0]], end: loop}\n")
+                .find("agents[0].path_m[2]: [1, 0] is the first point again"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("name: ../x\n").find("name: \"../x\" cannot name a folder"),
+            std::string::npos);
+  const Scenario s = ParseScenario("scoring: {require_valid_depth: false}\n", kSource);
+  EXPECT_FALSE(s.scoring.require_valid_depth);
+}
+
+}  // namespace
+}  // namespace crowdbench::apps
