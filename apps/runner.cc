@@ -91,7 +91,30 @@ void Progress(int done, int total, double elapsed_s) {
 
 }  // namespace
 
+namespace {
+RunResult Run(const Scenario& scenario, const RunOptions& options, std::optional<StagedDir>& staged);
+}  // namespace
+
 RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
+  std::optional<StagedDir> staged;
+  try {
+    return Run(scenario, options, staged);
+  } catch (const Error& e) {
+    // Name the output folder the user gave, not its temporary twin.
+    std::string message = e.what();
+    if (staged) {
+      const std::string tmp = staged->path().string(), out = options.out_dir.string();
+      for (size_t at; (at = message.find(tmp)) != std::string::npos;)
+        message.replace(at, tmp.size(), out);
+    }
+    throw Error(message);
+  }
+}
+
+namespace {
+
+RunResult Run(const Scenario& scenario, const RunOptions& options,
+              std::optional<StagedDir>& staged) {
   Stopwatch wall;
   RunResult run;
   run.scenario = scenario;
@@ -105,7 +128,6 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
     run.methods.push_back({name, {}, {}, {}});
   }
   // Results go to a temporary folder beside the output and are renamed into place at the end.
-  std::optional<StagedDir> staged;
   if (writing) staged.emplace(options.out_dir, options.force);
   const fs::path out = writing ? staged->path() : fs::path();
   render::FrameSourceConfig source_config;
@@ -192,5 +214,7 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
   }
   return run;
 }
+
+}  // namespace
 
 }  // namespace crowdbench::apps
