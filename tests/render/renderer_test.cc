@@ -36,6 +36,13 @@ class RendererTest : public ::testing::Test {
 };
 std::unique_ptr<EglContext> RendererTest::egl_;
 
+void RenderColorDepth(const sim::WorldConfig& c, cv::Mat* bgr, cv::Mat* depth) {
+  sim::World world(c);
+  Renderer renderer(world);
+  renderer.UpdateScene(world);
+  renderer.RenderColorDepth(bgr, depth);
+}
+
 TEST_F(RendererTest, BoxFaceDepthIsMetricPlanarZ) {
   for (double d : {0.5, 1.0, 2.0, 3.0, 4.5, 6.0}) {
     sim::WorldConfig c = OpenHall();
@@ -46,11 +53,8 @@ TEST_F(RendererTest, BoxFaceDepthIsMetricPlanarZ) {
                   "contype=\"0\" conaffinity=\"0\"/>\n",
                   d + 0.05);
     c.extra_worldbody = box;
-    sim::World world(c);
-    Renderer renderer(world);
-    renderer.UpdateScene(world);
     cv::Mat bgr, depth;
-    renderer.RenderColorDepth(&bgr, &depth);
+    RenderColorDepth(c, &bgr, &depth);
     ASSERT_EQ(depth.rows, 480);
     ASSERT_EQ(depth.cols, 640);
     // Planar depth is the same over the whole face, not only at the centre.
@@ -79,13 +83,11 @@ TEST_F(RendererTest, KnownPointProjectsToExpectedPixel) {
                   "contype=\"0\" conaffinity=\"0\"/>\n",
                   k.p_W.x(), k.p_W.y(), k.p_W.z());
     c.extra_worldbody = sphere;
-    sim::World world(c);
-    Renderer renderer(world);
-    renderer.UpdateScene(world);
     cv::Mat bgr, depth;
-    renderer.RenderColorDepth(&bgr, &depth);
+    RenderColorDepth(c, &bgr, &depth);
     const Eigen::Vector3d p_C = c.camera.X_WC().inverse() * k.p_W;
-    const Eigen::Vector2d expected = renderer.intrinsics().Project(p_C);
+    const Eigen::Vector2d expected =
+        Intrinsics::FromFovy(c.camera.fovy_deg, 640, 480).Project(p_C);
     // Centroid of the sphere's pixels: the only red ones (the hall is grey).
     double su = 0, sv = 0, n = 0;
     for (int v = 0; v < bgr.rows; ++v)
