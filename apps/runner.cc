@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "apps/pictures.h"
 #include "apps/report.h"
 #include "common/error.h"
 #include "common/files.h"
@@ -29,54 +30,6 @@ void WritePng(const fs::path& path, const cv::Mat& image) {
   std::vector<uchar> bytes;
   CB_CHECK(cv::imencode(".png", image, bytes), "cannot encode " << path.string());
   WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-
-// RGB with the ground truth and the first method's detections drawn in.
-cv::Mat Overlay(const render::SensorFrame& frame, const sim::TruthFrame& truth,
-                const perception::PerceptionOutput* out, const scoring::FrameScore* score,
-                const scoring::ScoringConfig& sc) {
-  cv::Mat img = frame.bgr.clone();
-  // Invalid depth tinted dark blue, so a user sees where the sensor is blind.
-  for (int r = 0; r < img.rows; ++r) {
-    const uint8_t* why = frame.invalid.ptr<uint8_t>(r);
-    cv::Vec3b* px = img.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < img.cols; ++c)
-      if (why[c]) px[c] = cv::Vec3b(px[c][0] / 2 + 60, px[c][1] / 2, px[c][2] / 2);
-  }
-  std::vector<bool> missed(truth.agents.size(), false);
-  if (score)
-    for (int a : score->missed_agents) missed[a] = true;
-  for (size_t a = 0; a < truth.agents.size(); ++a) {
-    const sim::AgentTruth& t = truth.agents[a];
-    if (t.box.empty()) continue;
-    const int req = scoring::AgentRequirement(t, sc);
-    const cv::Scalar colour = req < 2 ? cv::Scalar(160, 160, 160)
-                              : missed[a] ? cv::Scalar(0, 0, 255)
-                                          : cv::Scalar(0, 200, 0);
-    cv::rectangle(img, {t.box.x0, t.box.y0}, {t.box.x1, t.box.y1}, colour, 1);
-    char label[64];
-    std::snprintf(label, sizeof label, "%d %.0f%%", t.id, 100 * t.visibility);
-    cv::putText(img, label, {t.box.x0 + 2, std::max(10, t.box.y0 - 3)}, cv::FONT_HERSHEY_SIMPLEX,
-                0.35, colour, 1, cv::LINE_AA);
-  }
-  if (out) {
-    const Eigen::Isometry3d X_CW = frame.X_WC.inverse();
-    std::vector<bool> false_det(out->detections.size(), false);
-    if (score)
-      for (int d : score->false_detections) false_det[d] = true;
-    for (size_t d = 0; d < out->detections.size(); ++d) {
-      const auto& det = out->detections[d];
-      const Eigen::Vector3d foot_C = X_CW * Eigen::Vector3d(det.p_W.x(), det.p_W.y(), 0.0);
-      const Eigen::Vector3d top_C =
-          X_CW * Eigen::Vector3d(det.p_W.x(), det.p_W.y(), std::max(det.height_m, 0.5));
-      if (foot_C.z() <= 0.1 || top_C.z() <= 0.1) continue;
-      const Eigen::Vector2d f = frame.intrinsics.Project(foot_C), t = frame.intrinsics.Project(top_C);
-      const cv::Scalar colour = false_det[d] ? cv::Scalar(255, 0, 255) : cv::Scalar(255, 255, 0);
-      cv::line(img, {int(f.x()), int(f.y())}, {int(t.x()), int(t.y())}, colour, 2, cv::LINE_AA);
-      cv::circle(img, {int(f.x()), int(f.y())}, 5, colour, 2, cv::LINE_AA);
-    }
-  }
-  return img;
 }
 
 void Progress(int done, int total, double elapsed_s) {
@@ -191,9 +144,12 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
       frame.depth_m.convertTo(depth_mm, CV_16U, 1000.0);
       WritePng(dir / (std::string(stem) + "_depth.png"), depth_mm);
       const bool any = !run.methods.empty();
+      const perception::PerceptionOutput* out = any ? &run.methods[0].outputs.back() : nullptr;
+      const scoring::FrameScore* score = any ? &run.methods[0].scores.back() : nullptr;
       WritePng(dir / (std::string(stem) + "_overlay.png"),
-               Overlay(frame, truth, any ? &run.methods[0].outputs.back() : nullptr,
-                       any ? &run.methods[0].scores.back() : nullptr, scenario.scoring));
+               DrawOverlay(frame, truth, out, score, scenario.scoring));
+      WritePng(dir / (std::string(stem) + "_topdown.png"),
+               DrawTopDown(scenario, truth, out, score));
     }
     run.truth.push_back(std::move(truth));
     if (options.progress) Progress(i + 1, run.frames, wall.ElapsedMs() / 1000.0);
@@ -209,6 +165,10 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
     WriteFileAtomic(out / "truth.csv", TruthCsv(run));
     WriteFileAtomic(out / "detections.csv", DetectionsCsv(run));
     WriteFileAtomic(out / "timings.csv", TimingsCsv(run));
+    const bool any = !run.methods.empty();
+    WritePng(out / "topdown.png",
+             DrawTopDownRun(scenario, run.truth, any ? &run.methods[0].outputs : nullptr,
+                            any ? &run.methods[0].scores : nullptr));
     WriteFileAtomic(out / "report.json", ReportJson(run));
     staged->Commit();
   }

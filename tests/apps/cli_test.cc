@@ -108,7 +108,10 @@ TEST(CliTest, ForceReplacesTheWholeFolder) {
   fs::remove_all(dir);
   Result r = Crowdbench("run --frames 3 --save-frames --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_TRUE(fs::exists(dir / "frames" / "000002_overlay.png"));
+  for (const char* file : {"000002_rgb.png", "000002_depth.png", "000002_overlay.png",
+                           "000002_topdown.png"})
+    EXPECT_TRUE(fs::exists(dir / "frames" / file)) << file;
+  EXPECT_TRUE(fs::exists(dir / "topdown.png"));
   r = Crowdbench("run --frames 1 --force --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_FALSE(fs::exists(dir / "frames"));  // no stale images of the earlier run

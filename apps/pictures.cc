@@ -1,0 +1,201 @@
+#include "apps/pictures.h"
+
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "crowds/body.h"
+
+namespace crowdbench::apps {
+namespace {
+
+const cv::Scalar kFound(0, 200, 0), kMissed(0, 0, 255), kOptional(160, 160, 160),
+    kHidden(215, 215, 215), kHit(255, 255, 0), kFalse(255, 0, 255);
+
+// Floor (m) to map pixels: the hall at a fixed scale, x to the right, y up.
+struct MapFrame {
+  Eigen::Vector2d min_m, max_m;
+  double px_per_m;
+  cv::Point operator()(const Eigen::Vector2d& p) const {
+    return {static_cast<int>(std::lround((p.x() - min_m.x()) * px_per_m)),
+            static_cast<int>(std::lround((max_m.y() - p.y()) * px_per_m))};
+  }
+  int Px(double m) const { return std::max(1, static_cast<int>(std::lround(m * px_per_m))); }
+};
+
+double SensorRange_m(const Scenario& s) {
+  return s.sensor.model == render::DepthModel::kKinectV1 ? s.sensor.kinect_v1.max_range_m : 8.0;
+}
+
+double HalfFov_rad(const sim::CameraMount& cam) {
+  return std::atan(0.5 * cam.width_px /
+                   (0.5 * cam.height_px / std::tan(0.5 * cam.fovy_deg * M_PI / 180.0)));
+}
+
+// The part of the hall worth a look: the sensor's field of view and every agent's path, 1 m
+// around them, at most 900 × 700 px.
+MapFrame MapOf(const Scenario& s) {
+  const sim::CameraMount& cam = s.world.camera;
+  Eigen::Vector2d lo = cam.position_m, hi = cam.position_m;
+  auto add = [&](const Eigen::Vector2d& p) { lo = lo.cwiseMin(p), hi = hi.cwiseMax(p); };
+  const double yaw = cam.yaw_deg * M_PI / 180.0, half = HalfFov_rad(cam);
+  for (int i = 0; i <= 8; ++i) {
+    const double a = yaw - half + 2 * half * i / 8.0;
+    add(cam.position_m + SensorRange_m(s) * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  }
+  for (const auto& agent : s.world.agents)
+    for (const auto& p : agent.path_m) add(p);
+  lo = (lo.array() - 1.0).max(s.world.hall.min_m.array());
+  hi = (hi.array() + 1.0).min(s.world.hall.max_m.array());
+  const Eigen::Vector2d size = hi - lo;
+  return {lo, hi, std::min(900.0 / size.x(), 700.0 / size.y())};
+}
+
+// Hall, 1 m grid, pillars, and the sensor's field of view out to its range.
+cv::Mat DrawMapBase(const Scenario& s, const MapFrame& f) {
+  const Eigen::Vector2d size = f.max_m - f.min_m;
+  cv::Mat img(f.Px(size.y()) + 1, f.Px(size.x()) + 1, CV_8UC3, cv::Scalar(250, 250, 250));
+  for (int x = static_cast<int>(std::ceil(f.min_m.x())); x <= f.max_m.x(); ++x)
+    cv::line(img, f({x, f.min_m.y()}), f({x, f.max_m.y()}), cv::Scalar(232, 232, 232));
+  for (int y = static_cast<int>(std::ceil(f.min_m.y())); y <= f.max_m.y(); ++y)
+    cv::line(img, f({f.min_m.x(), y}), f({f.max_m.x(), y}), cv::Scalar(232, 232, 232));
+  // Walls (where the map reaches them).
+  const cv::Point w0 = f(s.world.hall.min_m), w1 = f(s.world.hall.max_m);
+  cv::rectangle(img, {w0.x, w1.y}, {w1.x, w0.y}, cv::Scalar(90, 90, 90), 3);
+  for (const auto& p : s.world.hall.pillars)
+    cv::circle(img, f(p.center_m), f.Px(p.radius_m), cv::Scalar(120, 120, 120), cv::FILLED,
+               cv::LINE_AA);
+  const sim::CameraMount& cam = s.world.camera;
+  const double half_fov = HalfFov_rad(cam);
+  const double yaw = cam.yaw_deg * M_PI / 180.0;
+  const double range = SensorRange_m(s);
+  std::vector<cv::Point> wedge{f(cam.position_m)};
+  for (int i = 0; i <= 24; ++i) {
+    const double a = yaw - half_fov + 2 * half_fov * i / 24.0;
+    wedge.push_back(f(cam.position_m + range * Eigen::Vector2d(std::cos(a), std::sin(a))));
+  }
+  cv::Mat shade = img.clone();
+  cv::fillPoly(shade, std::vector<std::vector<cv::Point>>{wedge}, cv::Scalar(255, 235, 200),
+               cv::LINE_AA);
+  cv::addWeighted(shade, 0.6, img, 0.4, 0, img);
+  cv::polylines(img, std::vector<std::vector<cv::Point>>{wedge}, true, cv::Scalar(200, 150, 90),
+                1, cv::LINE_AA);
+  cv::circle(img, f(cam.position_m), 5, cv::Scalar(160, 90, 30), cv::FILLED, cv::LINE_AA);
+  return img;
+}
+
+}  // namespace
+
+cv::Mat DrawOverlay(const render::SensorFrame& frame, const sim::TruthFrame& truth,
+                    const perception::PerceptionOutput* out, const scoring::FrameScore* score,
+                    const scoring::ScoringConfig& sc) {
+  cv::Mat img = frame.bgr.clone();
+  // Invalid depth tinted dark blue, so a user sees where the sensor is blind.
+  for (int r = 0; r < img.rows; ++r) {
+    const uint8_t* why = frame.invalid.ptr<uint8_t>(r);
+    cv::Vec3b* px = img.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < img.cols; ++c)
+      if (why[c]) px[c] = cv::Vec3b(px[c][0] / 2 + 60, px[c][1] / 2, px[c][2] / 2);
+  }
+  std::vector<bool> missed(truth.agents.size(), false);
+  if (score)
+    for (int a : score->missed_agents) missed[a] = true;
+  for (size_t a = 0; a < truth.agents.size(); ++a) {
+    const sim::AgentTruth& t = truth.agents[a];
+    if (t.box.empty()) continue;
+    const int req = scoring::AgentRequirement(t, sc);
+    const cv::Scalar colour = req < 2 ? cv::Scalar(160, 160, 160)
+                              : missed[a] ? cv::Scalar(0, 0, 255)
+                                          : cv::Scalar(0, 200, 0);
+    cv::rectangle(img, {t.box.x0, t.box.y0}, {t.box.x1, t.box.y1}, colour, 1);
+    char label[64];
+    std::snprintf(label, sizeof label, "%d %.0f%%", t.id, 100 * t.visibility);
+    cv::putText(img, label, {t.box.x0 + 2, std::max(10, t.box.y0 - 3)}, cv::FONT_HERSHEY_SIMPLEX,
+                0.35, colour, 1, cv::LINE_AA);
+  }
+  if (out) {
+    const Eigen::Isometry3d X_CW = frame.X_WC.inverse();
+    std::vector<bool> false_det(out->detections.size(), false);
+    if (score)
+      for (int d : score->false_detections) false_det[d] = true;
+    for (size_t d = 0; d < out->detections.size(); ++d) {
+      const auto& det = out->detections[d];
+      const Eigen::Vector3d foot_C = X_CW * Eigen::Vector3d(det.p_W.x(), det.p_W.y(), 0.0);
+      const Eigen::Vector3d top_C =
+          X_CW * Eigen::Vector3d(det.p_W.x(), det.p_W.y(), std::max(det.height_m, 0.5));
+      if (foot_C.z() <= 0.1 || top_C.z() <= 0.1) continue;
+      const Eigen::Vector2d f = frame.intrinsics.Project(foot_C), t = frame.intrinsics.Project(top_C);
+      const cv::Scalar colour = false_det[d] ? cv::Scalar(255, 0, 255) : cv::Scalar(255, 255, 0);
+      cv::line(img, {int(f.x()), int(f.y())}, {int(t.x()), int(t.y())}, colour, 2, cv::LINE_AA);
+      cv::circle(img, {int(f.x()), int(f.y())}, 5, colour, 2, cv::LINE_AA);
+    }
+  }
+  return img;
+}
+
+cv::Mat DrawTopDown(const Scenario& s, const sim::TruthFrame& truth,
+                    const perception::PerceptionOutput* out, const scoring::FrameScore* score) {
+  const MapFrame f = MapOf(s);
+  cv::Mat img = DrawMapBase(s, f);
+  std::vector<bool> missed(truth.agents.size(), false), false_det;
+  if (score)
+    for (int a : score->missed_agents) missed[a] = true;
+  for (size_t a = 0; a < truth.agents.size(); ++a) {
+    const sim::AgentTruth& t = truth.agents[a];
+    const int req = scoring::AgentRequirement(t, s.scoring);
+    const cv::Scalar colour = req == 0 ? kHidden : req == 1 ? kOptional : missed[a] ? kMissed
+                                                                                      : kFound;
+    const double r = crowds::FootprintRadius(s.world.agents[a].height_m);
+    cv::circle(img, f(t.p_W), f.Px(r), colour, 2, cv::LINE_AA);
+    cv::arrowedLine(img, f(t.p_W), f(t.p_W + t.v_W), colour, 1, cv::LINE_AA, 0, 0.2);
+    cv::putText(img, std::to_string(t.id), f(t.p_W) + cv::Point(f.Px(r) + 2, -2),
+                cv::FONT_HERSHEY_SIMPLEX, 0.35, colour, 1, cv::LINE_AA);
+  }
+  if (out) {
+    false_det.assign(out->detections.size(), false);
+    if (score) {
+      for (int d : score->false_detections) false_det[d] = true;
+      for (const scoring::Match& m : score->matches)
+        cv::line(img, f(out->detections[m.detection].p_W), f(truth.agents[m.agent].p_W), kHit, 1,
+                 cv::LINE_AA);
+    }
+    for (size_t d = 0; d < out->detections.size(); ++d)
+      cv::drawMarker(img, f(out->detections[d].p_W), false_det[d] ? kFalse : kHit,
+                     cv::MARKER_CROSS, 10, 2, cv::LINE_AA);
+  }
+  char label[96];
+  std::snprintf(label, sizeof label, "t = %.2f s", truth.t_s);
+  cv::putText(img, label, {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(60, 60, 60), 1,
+              cv::LINE_AA);
+  return img;
+}
+
+cv::Mat DrawTopDownRun(const Scenario& s, const std::vector<sim::TruthFrame>& truth,
+                       const std::vector<perception::PerceptionOutput>* outputs,
+                       const std::vector<scoring::FrameScore>* scores) {
+  const MapFrame f = MapOf(s);
+  cv::Mat img = DrawMapBase(s, f);
+  for (size_t a = 0; a < s.world.agents.size(); ++a) {
+    std::vector<cv::Point> track;
+    for (const auto& frame : truth) track.push_back(f(frame.agents[a].p_W));
+    cv::polylines(img, std::vector<std::vector<cv::Point>>{track}, false, cv::Scalar(90, 90, 90),
+                  1, cv::LINE_AA);
+    if (!track.empty()) {
+      cv::circle(img, track.back(), 3, cv::Scalar(90, 90, 90), cv::FILLED, cv::LINE_AA);
+      cv::putText(img, std::to_string(truth.back().agents[a].id), track.back() + cv::Point(4, -4),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    }
+  }
+  if (outputs && scores) {
+    for (size_t i = 0; i < outputs->size(); ++i) {
+      std::vector<bool> false_det((*outputs)[i].detections.size(), false);
+      for (int d : (*scores)[i].false_detections) false_det[d] = true;
+      for (size_t d = 0; d < false_det.size(); ++d)
+        cv::circle(img, f((*outputs)[i].detections[d].p_W), 2, false_det[d] ? kFalse : kHit,
+                   cv::FILLED, cv::LINE_AA);
+    }
+  }
+  return img;
+}
+
+}  // namespace crowdbench::apps
