@@ -109,7 +109,10 @@ cv::Mat DrawOverlay(const render::SensorFrame& frame, const sim::TruthFrame& tru
                                           : cv::Scalar(0, 200, 0);
     cv::rectangle(img, {t.box.x0, t.box.y0}, {t.box.x1, t.box.y1}, colour, 1);
     char label[64];
-    std::snprintf(label, sizeof label, "%d %.0f%%", t.id, 100 * t.visibility);
+    if (t.visibility < 0)  // not computed
+      std::snprintf(label, sizeof label, "%d", t.id);
+    else
+      std::snprintf(label, sizeof label, "%d %.0f%%", t.id, 100 * t.visibility);
     cv::putText(img, label, {t.box.x0 + 2, std::max(10, t.box.y0 - 3)}, cv::FONT_HERSHEY_SIMPLEX,
                 0.35, colour, 1, cv::LINE_AA);
   }

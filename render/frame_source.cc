@@ -3,8 +3,6 @@
 #include "common/error.h"
 #include "common/stopwatch.h"
 
-
-
 namespace crowdbench::render {
 
 FrameSource::FrameSource(const FrameSourceConfig& config) : config_(config) {
@@ -14,7 +12,6 @@ FrameSource::FrameSource(const FrameSourceConfig& config) : config_(config) {
   renderer_ = std::make_unique<Renderer>(*world_);
   sensor_ = std::make_unique<DepthSensor>(config_.sensor, renderer_->intrinsics());
 }
-
 
 void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* images,
                        FrameTimings* timings) {
