@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
-#include "crowds/body.h"
+#include "crowds/kinds.h"
 
 namespace crowdbench::apps {
 namespace {
@@ -148,7 +148,7 @@ cv::Mat DrawTopDown(const Scenario& s, const sim::TruthFrame& truth,
     const int req = scoring::AgentRequirement(t, s.scoring);
     const cv::Scalar colour = req == 0 ? kHidden : req == 1 ? kOptional : missed[a] ? kMissed
                                                                                       : kFound;
-    const double r = crowds::FootprintRadius(s.world.agents[a].height_m);
+    const double r = crowds::FootprintBoundRadius(s.world.agents[a].kind, s.world.agents[a].height_m);
     cv::circle(img, f(t.p_W), f.Px(r), colour, 2, cv::LINE_AA);
     cv::arrowedLine(img, f(t.p_W), f(t.p_W + t.v_W), colour, 1, cv::LINE_AA, 0, 0.2);
     cv::putText(img, std::to_string(t.id), f(t.p_W) + cv::Point(f.Px(r) + 2, -2),

@@ -1,21 +1,31 @@
 #include "crowds/agent.h"
 
+#include <array>
+
 namespace crowdbench::crowds {
+namespace {
+
+constexpr std::array<std::string_view, kAgentKindCount> kKindNames = {
+    "person", "child", "standing", "wheelchair", "push_wheelchair", "crutches", "walking_frame"};
+
+}  // namespace
 
 std::string_view KindName(AgentKind kind) {
-  switch (kind) {
-    case AgentKind::kPerson:
-      return "person";
-  }
-  return "unknown";
+  const int k = static_cast<int>(kind);
+  return k >= 0 && k < kAgentKindCount ? kKindNames[k] : "unknown";
 }
 
 std::optional<AgentKind> KindFromName(std::string_view name) {
-  if (name == "person") return AgentKind::kPerson;
+  for (int k = 0; k < kAgentKindCount; ++k)
+    if (kKindNames[k] == name) return static_cast<AgentKind>(k);
   return std::nullopt;
 }
 
-std::string AllKindNames() { return "person"; }
+std::string AllKindNames() {
+  std::string s;
+  for (std::string_view n : kKindNames) s += (s.empty() ? "" : ", ") + std::string(n);
+  return s;
+}
 
 std::string_view PathEndName(PathEnd end) {
   switch (end) {

@@ -1,11 +1,14 @@
 #pragma once
-// Body plans: the articulated shape of each agent kind, as MJCF, and its gait.
+// Body plans: the articulated shape of each agent kind, as MJCF, and its animation.
 //
-// A person is one mocap root body on the floor (position + yaw written each frame) with a torso,
-// a head, and hinged legs and arms whose angles follow the gait phase. Dimensions are for a
-// 1.75 m adult and scale with stature (anthropometry after NASA-STD-3000 / Tilley, "The Measure
-// of Man and Woman": hip height ≈ 0.52 H, shoulder height ≈ 0.82 H, shoulder breadth ≈ 0.26 H).
-// All geoms are visual only (contype = conaffinity = 0): motion is kinematic.
+// Every agent is one mocap root body whose origin is the footprint centre on the floor, x
+// forward, y left, z up (position + yaw written each frame), with hinged parts whose angles
+// follow the gait or the distance travelled. A person's dimensions are for a 1.75 m adult and
+// scale with stature (anthropometry after Tilley, "The Measure of Man and Woman": hip height
+// ≈ 0.52 H, shoulder height ≈ 0.82 H, shoulder breadth ≈ 0.26 H); aids keep their size
+// (crowds/kinds.h). The body stays inside the kind's footprint discs in plan, arms and legs in
+// mid-swing excepted. All geoms are visual only (contype = conaffinity = 0): motion is
+// kinematic.
 
 #include <Eigen/Core>
 #include <string>
@@ -14,25 +17,28 @@
 
 namespace crowdbench::crowds {
 
-/// Hinge joints per person, in qpos order: hip_l, hip_r, shoulder_l, shoulder_r.
-inline constexpr int kPersonJoints = 4;
-
-/// MJCF <body> of the agent, a child of <worldbody>, named "agent<id>".
+/// MJCF <body> of the agent, a child of <worldbody>, named "agent<id>"; its geoms are named
+/// "agent<id>_<part>". Uses the assets of BodyAssetsMjcf().
 std::string AgentBodyMjcf(const AgentSpec& spec);
 
-/// Joint angles (rad) of the gait at `state`, in the order of kPersonJoints.
-/// Legs swing ±0.45 rad at 1.3 m/s (sagittal hip range in normal gait, Winter 1991), arms
-/// counter-swing at half that; amplitudes scale with speed, zero when standing.
-void GaitJointAngles(const AgentState& state, double height_m, double* angles_out);
+/// MJCF children of <asset> shared by all bodies (clothing pattern textures and materials).
+std::string BodyAssetsMjcf();
 
-/// Stride length (m) of one full gait cycle: 2 steps of 0.415 H (Dean 1965 / Hoff 1976).
-double StrideLength(double height_m);
+/// Hinge joints of the kind's body, in qpos order (MJCF order).
+int JointCount(AgentKind kind);
 
-/// Head centre height above the floor (m).
-double HeadHeight(double height_m);
-/// Height of the body centroid used for ground truth depth (m): half the stature.
-double CentroidHeight(double height_m);
-/// Radius of the body's footprint (m): half the shoulder breadth.
-double FootprintRadius(double height_m);
+/// Joint angles (rad) of the agent at `state`, JointCount(spec.kind) values in qpos order.
+void PoseJoints(const AgentSpec& spec, const AgentState& state, double* angles_out);
+
+/// Distance travelled (m) per full cycle of the kind's gait (walkers: 2 steps of 0.415 H,
+/// Dean 1965 / Hoff 1976; wheelchairs: one push).
+double GaitCycleLength(const AgentSpec& spec);
+
+/// Height above the floor (m) of the highest head's centre.
+double HeadHeight(const AgentSpec& spec);
+/// Height of the body centroid used for ground-truth depth (m).
+double CentroidHeight(const AgentSpec& spec);
+/// Height of the top of the agent (m).
+double TopHeight(const AgentSpec& spec);
 
 }  // namespace crowdbench::crowds

@@ -88,7 +88,7 @@ void ScriptedPaths::Evaluate() {
     st.heading_rad = std::atan2(facing.y(), facing.x());
     st.speed_mps = moving ? spec.speed_mps : 0.0;
     st.v_W = facing * st.speed_mps;
-    st.gait_phase_rad = 2.0 * M_PI * std::fmod(walked / StrideLength(spec.height_m), 1.0);
+    st.gait_phase_rad = 2.0 * M_PI * std::fmod(walked / GaitCycleLength(spec), 1.0);
   }
 }
 

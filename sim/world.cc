@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "crowds/body.h"
+#include "crowds/kinds.h"
 
 namespace crowdbench::sim {
 namespace {
@@ -76,7 +77,7 @@ std::string BuildMjcf(const WorldConfig& c) {
     << "  <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.3 0.3 0.3\" specular=\"0 0 0\"/>\n"
     << "</visual>\n"
     << "<asset>\n"
-    << hall.assets << "</asset>\n"
+    << hall.assets << crowds::BodyAssetsMjcf() << "</asset>\n"
     << "<worldbody>\n"
     << hall.worldbody << "<camera name=\"sensor\" pos=\"" << c.camera.position_m.x() << " "
     << c.camera.position_m.y() << " " << c.camera.height_m << "\" xyaxes=\"" << r.x() << " "
@@ -116,8 +117,17 @@ World::World(const WorldConfig& config) : config_(config) {
     const int body = mj_name2id(model_, mjOBJ_BODY, name.c_str());
     CB_CHECK(body >= 0 && model_->body_mocapid[body] >= 0, "agent body " << name << " missing");
     agent_mocap_.push_back(model_->body_mocapid[body]);
-    const int hip = mj_name2id(model_, mjOBJ_JOINT, (name + "_hip_l").c_str());
-    agent_qpos_.push_back(model_->jnt_qposadr[hip]);
+    // The body's hinges are consecutive in qpos (MuJoCo numbers joints depth first).
+    int first_joint = -1, joints = 0;
+    for (int j = 0; j < model_->njnt; ++j) {
+      if (model_->body_rootid[model_->jnt_bodyid[j]] != body) continue;
+      if (first_joint < 0) first_joint = j;
+      ++joints;
+    }
+    CB_CHECK(joints == crowds::JointCount(config_.agents[i].kind),
+             "agent body " << name << " has " << joints << " joints, its kind "
+                           << crowds::JointCount(config_.agents[i].kind));
+    agent_qpos_.push_back(first_joint >= 0 ? model_->jnt_qposadr[first_joint] : 0);
     root_agent[body] = static_cast<int>(i);
   }
   geom_agent_.assign(model_->ngeom, -1);
@@ -156,13 +166,12 @@ void World::WritePoses() {
     quat[1] = 0.0;
     quat[2] = 0.0;
     quat[3] = std::sin(0.5 * s.heading_rad);
-    double angles[crowds::kPersonJoints];
-    crowds::GaitJointAngles(s, config_.agents[i].height_m, angles);
-    for (int j = 0; j < crowds::kPersonJoints; ++j) data_->qpos[agent_qpos_[i] + j] = angles[j];
+    crowds::PoseJoints(config_.agents[i], s, data_->qpos + agent_qpos_[i]);
   }
   agents_inside_hall_ = true;
   for (size_t i = 0; i < states.size(); ++i) {
-    const double r = crowds::FootprintRadius(config_.agents[i].height_m) + 0.2;  // + arm swing
+    const double r = crowds::FootprintBoundRadius(config_.agents[i].kind,
+                                                  config_.agents[i].height_m) + 0.2;  // + arm swing
     const Eigen::Vector2d& p = states[i].p_W;
     if ((p.array() - r < config_.hall.min_m.array()).any() ||
         (p.array() + r > config_.hall.max_m.array()).any())
@@ -187,8 +196,8 @@ TruthFrame World::Truth(int frame_index) const {
     a.kind = std::string(crowds::KindName(s.kind));
     a.p_W = s.p_W;
     a.v_W = s.v_W;
-    a.head_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::HeadHeight(spec.height_m));
-    a.centroid_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::CentroidHeight(spec.height_m));
+    a.head_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::HeadHeight(spec));
+    a.centroid_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::CentroidHeight(spec));
     a.centroid_depth_m = (X_CW * a.centroid_W).z();
     t.agents.push_back(std::move(a));
   }
