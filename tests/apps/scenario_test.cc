@@ -255,7 +255,7 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], end: wrap}\n"),
                   "agents[0].end: unknown value \"wrap\" (allowed: stop, loop, bounce)");
   EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], kind: robot}\n"),
-                  "agents[0].kind: unknown value \"robot\" (allowed: person)");
+                  "agents[0].kind: unknown value \"robot\" (allowed: person, child, standing, wheelchair, push_wheelchair, crutches, walking_frame)");
   EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),
                   "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, ideal)");
   EXPECT_CONTAINS(ErrorOf("perception: {methods: [hog]}\n"),
