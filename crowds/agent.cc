@@ -35,6 +35,8 @@ std::string_view PathEndName(PathEnd end) {
       return "loop";
     case PathEnd::kBounce:
       return "bounce";
+    case PathEnd::kLeave:
+      return "leave";
   }
   return "unknown";
 }
@@ -43,7 +45,26 @@ std::optional<PathEnd> PathEndFromName(std::string_view name) {
   if (name == "stop") return PathEnd::kStop;
   if (name == "loop") return PathEnd::kLoop;
   if (name == "bounce") return PathEnd::kBounce;
+  if (name == "leave") return PathEnd::kLeave;
   return std::nullopt;
+}
+
+std::string_view MotionName(Motion motion) {
+  switch (motion) {
+    case Motion::kScripted:
+      return "scripted";
+    case Motion::kSocialForce:
+      return "social_force";
+    case Motion::kPool:
+      return "pool";
+  }
+  return "unknown";
+}
+
+std::optional<Motion> MotionFromName(std::string_view name) {
+  if (name == "scripted") return Motion::kScripted;
+  if (name == "social_force") return Motion::kSocialForce;
+  return std::nullopt;  // pooled bodies come from flows, never from the file
 }
 
 }  // namespace crowdbench::crowds

@@ -31,8 +31,9 @@ std::optional<AgentKind> KindFromName(std::string_view name);
 /// All kind names, for error messages ("person, child, …").
 std::string AllKindNames();
 
-/// What an agent does when it reaches the end of its path.
-enum class PathEnd { kStop, kLoop, kBounce };
+/// What an agent does when it reaches the end of its path (kLeave: it leaves the scene there;
+/// social-force agents only).
+enum class PathEnd { kStop, kLoop, kBounce, kLeave };
 std::string_view PathEndName(PathEnd end);
 std::optional<PathEnd> PathEndFromName(std::string_view name);
 
@@ -46,9 +47,17 @@ struct Appearance {
   int pattern = 0;
 };
 
+/// Who moves the agent: its exact polyline (scripted), the social force model walking its
+/// path as a route of waypoints, or a flow (a pooled body, inactive until a flow fills it).
+enum class Motion { kScripted, kSocialForce, kPool };
+std::string_view MotionName(Motion motion);
+std::optional<Motion> MotionFromName(std::string_view name);
+
 struct AgentSpec {
-  int id = 0;  ///< Unique, ≥ 0; the id in the ground truth.
+  int id = 0;  ///< Unique, ≥ 0; the id in the ground truth (pooled bodies: of the body only).
   AgentKind kind = AgentKind::kPerson;
+  Motion motion = Motion::kScripted;
+  int pool_flow = -1;  ///< kPool: index of the flow the body serves.
   std::vector<Eigen::Vector2d> path_m;  ///< Polyline on the floor, ≥ 1 point (1 = standing).
   double speed_mps = 1.34;              ///< Walking speed (Weidmann 1993: 1.34 ± 0.26 m/s).
   double start_time_s = 0.0;            ///< Waits at path_m[0] until then.

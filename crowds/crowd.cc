@@ -1,0 +1,1081 @@
+#include "crowds/crowd.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+
+#include "common/error.h"
+#include "crowds/body.h"
+#include "crowds/spawner.h"
+
+namespace crowdbench::crowds {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDegToRad = M_PI / 180.0;
+constexpr double kWaypointReach_m = 1.0;   // an intermediate waypoint counts as reached here
+constexpr double kGoalReach_m = 0.5;       // the last one (a flow's goal point, a stop)
+constexpr double kArrivalSlowdown_m = 0.8; // walkers slow down over the last metres of a stop
+constexpr double kFluctuationPeriod_s = 0.5;
+constexpr double kPartySpacing_m = 0.15;   // gap between members placed side by side
+constexpr double kPlacementGap_m = 0.10;   // free space required around a newly placed agent
+constexpr double kOverlapReport_m = 1e-3;
+
+Eigen::Vector2d Unit(double angle) { return {std::cos(angle), std::sin(angle)}; }
+Eigen::Vector2d Right(const Eigen::Vector2d& e) { return {e.y(), -e.x()}; }
+double WrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
+Eigen::Vector2d SafeNormal(const Eigen::Vector2d& d, double norm) {
+  return norm > 1e-9 ? Eigen::Vector2d(d / norm) : Eigen::Vector2d(1.0, 0.0);
+}
+
+}  // namespace
+
+std::string_view GroupEventName(GroupEvent::Type type) {
+  switch (type) {
+    case GroupEvent::Type::kSplit:
+      return "split";
+    case GroupEvent::Type::kMerge:
+      return "merge";
+    case GroupEvent::Type::kJoin:
+      return "join";
+  }
+  return "unknown";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Regions
+
+bool Region::Contains(const Eigen::Vector2d& p) const {
+  bool inside = false;  // even-odd ray casting
+  const size_t n = polygon_m.size();
+  for (size_t i = 0, j = n - 1; i < n; j = i++) {
+    const Eigen::Vector2d &a = polygon_m[i], &b = polygon_m[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+double Region::Area_m2() const {
+  double twice = 0.0;
+  for (size_t i = 0, n = polygon_m.size(); i < n; ++i) {
+    const Eigen::Vector2d &a = polygon_m[i], &b = polygon_m[(i + 1) % n];
+    twice += a.x() * b.y() - b.x() * a.y();
+  }
+  return 0.5 * std::abs(twice);
+}
+
+Eigen::Vector2d Region::Centroid() const {
+  Eigen::Vector2d c(0, 0);
+  for (const auto& p : polygon_m) c += p;
+  return polygon_m.empty() ? c : Eigen::Vector2d(c / static_cast<double>(polygon_m.size()));
+}
+
+Eigen::Vector2d Region::RandomPoint(Rng& rng) const {
+  Eigen::Vector2d lo = polygon_m[0], hi = polygon_m[0];
+  for (const auto& p : polygon_m) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  for (int tries = 0; tries < 1000; ++tries) {
+    const Eigen::Vector2d p(rng.Uniform(lo.x(), hi.x()), rng.Uniform(lo.y(), hi.y()));
+    if (Contains(p)) return p;
+  }
+  return Centroid();
+}
+
+Region Region::Box(std::string name, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  return Region{std::move(name), {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pools
+
+std::vector<AgentSpec> FlowPoolSpecs(const FlowSpec& flow, int first_id, uint64_t seed) {
+  const double total = std::accumulate(flow.kind_weights.begin(), flow.kind_weights.end(), 0.0);
+  CB_CHECK(total > 0.0, "flow " << flow.name << ": kinds need a positive weight");
+  Rng rng(seed);
+  std::vector<AgentSpec> out;
+  for (int k = 0; k < kAgentKindCount; ++k) {
+    const double w = flow.kind_weights[k] / total;
+    if (w <= 0.0) continue;
+    const int n = std::max(1, static_cast<int>(std::lround(flow.capacity * w)));
+    const KindProfile& prof = Profile(static_cast<AgentKind>(k));
+    for (int i = 0; i < n; ++i) {
+      AgentSpec s;
+      s.id = first_id + static_cast<int>(out.size());
+      s.kind = static_cast<AgentKind>(k);
+      s.motion = Motion::kPool;
+      s.path_m = {flow.source.Centroid()};
+      s.end = PathEnd::kLeave;
+      s.height_m = std::clamp(rng.Normal(prof.height_mean_m, prof.height_sd_m), prof.height_min_m,
+                              prof.height_max_m);
+      const KindProfile& adult = Profile(AgentKind::kPerson);
+      s.second_height_m = std::clamp(rng.Normal(adult.height_mean_m, adult.height_sd_m),
+                                     adult.height_min_m, adult.height_max_m);
+      s.appearance = RandomAppearance(rng);
+      s.second_appearance = RandomAppearance(rng);
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The model
+
+namespace {
+
+// A party of a flow: one person, or a group of 2–6 (FlowSpec::group_share is the share of
+// people in groups, so the share of parties that are groups is gs / (gs + m (1 − gs)) with m
+// the mean group size).
+std::vector<AgentKind> DrawParty(const FlowSpec& f, Rng& rng) {
+  double wsum = 0.0, mean = 0.0;
+  for (int s = 0; s < 5; ++s) wsum += f.group_size_weights[s], mean += (s + 2) * f.group_size_weights[s];
+  int size = 1;
+  if (wsum > 0.0 && f.group_share > 0.0) {
+    mean /= wsum;
+    const double gs = std::min(f.group_share, 0.999);
+    const double p_group = gs / (gs + mean * (1.0 - gs));
+    if (rng.Uniform() < p_group) {
+      double u = rng.Uniform() * wsum;
+      size = 6;
+      for (int s = 0; s < 5; ++s)
+        if ((u -= f.group_size_weights[s]) < 0.0) {
+          size = s + 2;
+          break;
+        }
+    }
+  }
+  const double total = std::accumulate(f.kind_weights.begin(), f.kind_weights.end(), 0.0);
+  std::vector<AgentKind> kinds;
+  for (int i = 0; i < size; ++i) {
+    double u = rng.Uniform() * total;
+    AgentKind kind = AgentKind::kPerson;
+    for (int k = 0; k < kAgentKindCount; ++k)
+      if (f.kind_weights[k] > 0.0 && (u -= f.kind_weights[k]) < 0.0) {
+        kind = static_cast<AgentKind>(k);
+        break;
+      }
+    // Standing people do not arrive through flows.
+    kinds.push_back(kind == AgentKind::kStanding ? AgentKind::kPerson : kind);
+  }
+  return kinds;
+}
+
+double MeanPartySize(const FlowSpec& f) {
+  double wsum = 0.0, mean = 0.0;
+  for (int s = 0; s < 5; ++s) wsum += f.group_size_weights[s], mean += (s + 2) * f.group_size_weights[s];
+  if (wsum <= 0.0 || f.group_share <= 0.0) return 1.0;
+  mean /= wsum;
+  const double gs = std::min(f.group_share, 0.999);
+  const double p_group = gs / (gs + mean * (1.0 - gs));
+  return p_group * mean + (1.0 - p_group);
+}
+
+}  // namespace
+
+struct Crowd::Impl {
+  struct Agent {
+    bool social = false;      // moved by the social force model (else scripted or parked)
+    int scripted = -1;        // index into the ScriptedPaths model
+    int flow = -1;            // pooled body: its flow
+    double v0_own = 1.3;      // its own free speed
+    double v0 = 1.3;          // the speed it walks at (a group walks at its slowest member's)
+    std::vector<Eigen::Vector2d> route;
+    size_t waypoint = 0;
+    PathEnd end = PathEnd::kStop;
+    Region sink;              // flows: leaving through here
+    bool has_sink = false;
+    bool standing = false;    // holds `anchor`
+    Eigen::Vector2d anchor{0, 0};
+    double stop_until = -1.0; // stopped by an event until then (kInf: for good)
+    Eigen::Vector2d xi{0, 0}; // fluctuation, refreshed every kFluctuationPeriod_s
+    Rng rng{1};
+    std::vector<FootprintDisc> discs;
+    double bound_r = 0.3;
+    const KindProfile* profile = nullptr;
+    Eigen::Vector2d accel{0, 0};
+  };
+  struct Flow {
+    Rng rng{1};
+    std::map<AgentKind, std::vector<int>> free;  // free pooled bodies by kind (LIFO)
+    double next_arrival_s = 0.0;
+    bool controlled = false;
+    struct Party {
+      std::vector<AgentKind> kinds;
+    };
+    std::vector<Party> pending;
+  };
+
+  CrowdConfig config;
+  std::vector<Agent> agents;
+  std::unique_ptr<ScriptedPaths> scripted;
+  std::vector<int> scripted_agent;  // scripted index → agent index
+  std::map<int, std::vector<int>> groups;  // group id → agent indices
+  std::vector<size_t> event_order;
+  size_t next_event = 0;
+  std::vector<Flow> flows;
+  std::vector<double> last_release_s;  // per density controller
+  int next_arrival_id = 0;
+  int next_flow_group_id = 0;
+  SpatialGrid grid;
+  std::vector<Eigen::Vector2d> positions;  // scratch for the grid
+  double search_radius_m = 3.0;
+  double max_bound_r = 0.3;
+};
+
+namespace {
+
+// World-frame discs of an agent at position p and heading h.
+template <typename Fn>
+void ForEachDisc(const std::vector<FootprintDisc>& discs, const Eigen::Vector2d& p, double h,
+                 Fn&& fn) {
+  const Eigen::Vector2d f = Unit(h);
+  for (const FootprintDisc& d : discs) fn(Eigen::Vector2d(p + d.forward_m * f), d.radius_m);
+}
+
+}  // namespace
+
+Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
+    : specs_(std::move(specs)), impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.config = std::move(config);
+  const CrowdConfig& c = m.config;
+  const SocialForceParams& sf = c.social_force;
+  CB_CHECK(c.substep_s > 0.0 && c.substep_s <= 0.1, "crowd substep_s must lie in (0, 0.1]");
+  m.next_arrival_id = c.first_arrival_id;
+  m.next_flow_group_id = c.first_flow_group_id;
+
+  std::map<int, int> index_of_id;
+  std::vector<AgentSpec> scripted_specs;
+  m.agents.resize(specs_.size());
+  states_.resize(specs_.size());
+  const uint64_t fluct_seed = StreamSeed(seed, "crowd.fluctuation");
+  for (size_t i = 0; i < specs_.size(); ++i) {
+    const AgentSpec& s = specs_[i];
+    Impl::Agent& a = m.agents[i];
+    AgentState& st = states_[i];
+    index_of_id[s.id] = static_cast<int>(i);
+    a.profile = &Profile(s.kind);
+    a.discs = Footprint(s.kind, s.height_m);
+    a.bound_r = FootprintBoundRadius(s.kind, s.height_m);
+    m.max_bound_r = std::max(m.max_bound_r, a.bound_r);
+    a.rng = Rng(fluct_seed ^ Mix64(static_cast<uint64_t>(s.id) + 1));
+    st.id = s.id;
+    st.kind = s.kind;
+    CB_CHECK(!s.path_m.empty(), "agent " << s.id << ": path_m needs at least one point");
+    st.p_W = s.path_m[0];
+    if (s.path_m.size() > 1) {
+      const Eigen::Vector2d d = s.path_m[1] - s.path_m[0];
+      st.heading_rad = std::atan2(d.y(), d.x());
+    }
+    switch (s.motion) {
+      case Motion::kScripted:
+        CB_CHECK(s.end != PathEnd::kLeave, "agent " << s.id << ": end: leave needs motion: social_force");
+        a.scripted = static_cast<int>(scripted_specs.size());
+        scripted_specs.push_back(s);
+        m.scripted_agent.push_back(static_cast<int>(i));
+        break;
+      case Motion::kSocialForce:
+        a.social = true;
+        a.v0_own = a.v0 = s.speed_mps;
+        a.route = s.path_m;
+        a.waypoint = s.path_m.size() > 1 ? 1 : 0;
+        a.end = s.end;
+        a.standing = !a.profile->walks || s.path_m.size() == 1 || s.speed_mps <= 0.0;
+        a.anchor = s.path_m[0];
+        if (s.start_time_s > 0.0) a.stop_until = s.start_time_s;  // waits at its start
+        a.anchor = s.path_m[0];
+        break;
+      case Motion::kPool:
+        CB_CHECK(s.pool_flow >= 0 && s.pool_flow < static_cast<int>(c.flows.size()),
+                 "pooled body " << s.id << " serves no flow");
+        a.flow = s.pool_flow;
+        st.active = false;
+        break;
+    }
+  }
+  if (!scripted_specs.empty()) m.scripted = std::make_unique<ScriptedPaths>(scripted_specs);
+
+  // Groups: members take the first member's route and walk at the slowest member's speed
+  // (Moussaïd et al. 2010: groups walk slower than individuals).
+  for (const GroupSpec& g : c.groups) {
+    CB_CHECK(g.id >= 0 && g.id < c.first_flow_group_id,
+             "group " << g.id << ": ids must lie in [0, " << c.first_flow_group_id << ")");
+    CB_CHECK(!m.groups.count(g.id), "group " << g.id << " is given twice");
+    CB_CHECK(g.agent_ids.size() >= 2, "group " << g.id << " needs at least two agents");
+    std::vector<int> members;
+    for (int id : g.agent_ids) {
+      auto it = index_of_id.find(id);
+      CB_CHECK(it != index_of_id.end(), "group " << g.id << ": no agent has id " << id);
+      CB_CHECK(m.agents[it->second].social && !m.agents[it->second].standing,
+               "group " << g.id << ": agent " << id
+                        << " must walk with motion: social_force (and a path of 2+ points)");
+      CB_CHECK(states_[it->second].group_id < 0,
+               "group " << g.id << ": agent " << id << " is already in group "
+                        << states_[it->second].group_id);
+      states_[it->second].group_id = g.id;
+      members.push_back(it->second);
+    }
+    m.groups[g.id] = members;
+    const Impl::Agent& lead = m.agents[members[0]];
+    double v0 = kInf;
+    for (int i : members) v0 = std::min(v0, m.agents[i].v0_own);
+    for (int i : members) {
+      Impl::Agent& a = m.agents[i];
+      a.route = lead.route;
+      a.waypoint = lead.waypoint;
+      a.end = lead.end;
+      a.v0 = v0;
+    }
+  }
+
+  // Events in time order (stable: file order breaks ties); checked against the membership
+  // they will meet.
+  m.event_order.resize(c.events.size());
+  std::iota(m.event_order.begin(), m.event_order.end(), 0);
+  std::stable_sort(m.event_order.begin(), m.event_order.end(),
+                   [&](size_t a, size_t b) { return c.events[a].time_s < c.events[b].time_s; });
+  {
+    std::map<int, std::vector<int>> groups;  // id → member ids
+    for (const GroupSpec& g : c.groups) groups[g.id] = g.agent_ids;
+    int next_group = groups.empty() ? 0 : groups.rbegin()->first + 1;
+    for (size_t k : m.event_order) {
+      const CrowdEvent& e = c.events[k];
+      auto agent_known = [&](int id) {
+        auto it = index_of_id.find(id);
+        CB_CHECK(it != index_of_id.end() && m.agents[it->second].social,
+                 "events[" << k << "]: agent " << id << " is not a social_force agent");
+      };
+      auto group_known = [&](int g) {
+        CB_CHECK(groups.count(g), "events[" << k << "]: group " << g << " does not exist at "
+                                            << e.time_s << " s");
+      };
+      switch (e.type) {
+        case CrowdEvent::Type::kSplit: {
+          group_known(e.group);
+          auto& members = groups[e.group];
+          for (int id : e.agent_ids) {
+            CB_CHECK(std::count(members.begin(), members.end(), id),
+                     "events[" << k << "]: agent " << id << " is not in group " << e.group
+                               << " at " << e.time_s << " s");
+          }
+          CB_CHECK(!e.agent_ids.empty() && e.agent_ids.size() < members.size(),
+                   "events[" << k << "]: a split must leave someone in group " << e.group);
+          const int into = e.other_group >= 0 ? e.other_group : next_group;
+          CB_CHECK(!groups.count(into), "events[" << k << "]: group " << into << " exists already");
+          for (int id : e.agent_ids) members.erase(std::find(members.begin(), members.end(), id));
+          groups[into] = e.agent_ids;
+          next_group = std::max(next_group, into + 1);
+          break;
+        }
+        case CrowdEvent::Type::kMerge:
+          group_known(e.group);
+          group_known(e.other_group);
+          CB_CHECK(e.group != e.other_group, "events[" << k << "]: a group cannot merge with itself");
+          for (int id : groups[e.other_group]) groups[e.group].push_back(id);
+          groups.erase(e.other_group);
+          break;
+        case CrowdEvent::Type::kJoin: {
+          CB_CHECK(e.agent_ids.size() == 1, "events[" << k << "]: join takes one agent");
+          agent_known(e.agent_ids[0]);
+          group_known(e.group);
+          for (auto& [id, members] : groups)
+            members.erase(std::remove(members.begin(), members.end(), e.agent_ids[0]),
+                          members.end());
+          groups[e.group].push_back(e.agent_ids[0]);
+          break;
+        }
+        case CrowdEvent::Type::kStop:
+          CB_CHECK(e.agent_ids.size() == 1, "events[" << k << "]: stop takes one agent");
+          agent_known(e.agent_ids[0]);
+          break;
+      }
+    }
+  }
+
+  // Flows: their pooled bodies, arrival streams and density controllers.
+  m.flows.resize(c.flows.size());
+  for (size_t f = 0; f < c.flows.size(); ++f) {
+    const FlowSpec& fs = c.flows[f];
+    CB_CHECK(fs.source.polygon_m.size() >= 3 && fs.sink.polygon_m.size() >= 3,
+             "flow " << fs.name << ": source and sink need 3+ vertices");
+    CB_CHECK(fs.rate_pps >= 0.0, "flow " << fs.name << ": rate_pps must be >= 0");
+    m.flows[f].rng = Rng(StreamSeed(seed, "crowd.flow." + fs.name));
+    m.flows[f].next_arrival_s = fs.start_s;
+  }
+  for (int i = static_cast<int>(specs_.size()) - 1; i >= 0; --i)
+    if (m.agents[i].flow >= 0) m.flows[m.agents[i].flow].free[specs_[i].kind].push_back(i);
+  m.last_release_s.assign(c.density.size(), -kInf);
+  for (const DensityControl& d : c.density) {
+    CB_CHECK(d.region.polygon_m.size() >= 3 && d.region.Area_m2() > 0.0,
+             "density region " << d.region.name << " has no area");
+    CB_CHECK(!d.flows.empty(), "density region " << d.region.name << " names no flows");
+    for (const std::string& name : d.flows) {
+      auto it = std::find_if(c.flows.begin(), c.flows.end(),
+                             [&](const FlowSpec& f) { return f.name == name; });
+      CB_CHECK(it != c.flows.end(), "density region " << d.region.name << ": no flow " << name);
+      m.flows[it - c.flows.begin()].controlled = true;
+    }
+  }
+
+  // Neighbour search radius: beyond it the elliptical potential is below potential_cutoff·V⁰.
+  // b ≥ b_cut needs |r| ≥ (|y| + sqrt(4 b_cut² + |y|²)) / 2 with |y| = v_max Δt (HM95 eq. 4).
+  double v_max = 0.0;
+  for (const AgentSpec& s : specs_)
+    v_max = std::max(v_max, std::max(s.speed_mps, Profile(s.kind).speed_max_mps));
+  v_max *= sf.max_speed_factor;
+  const double b_cut = -sf.agent_range_m * std::log(sf.potential_cutoff);
+  const double y = v_max * sf.step_time_s;
+  m.search_radius_m = 0.5 * (y + std::sqrt(4.0 * b_cut * b_cut + y * y)) + 2.0 * m.max_bound_r;
+
+  // Prefill the density regions.
+  for (size_t d = 0; d < c.density.size(); ++d) {
+    const DensityControl& dc = c.density[d];
+    if (!dc.prefill) continue;
+    Rng rng(StreamSeed(seed, "crowd.prefill." + dc.region.name));
+    int failures = 0, turn = 0;
+    while (Density(dc.region) < dc.target_ppm2 && failures < 400) {
+      const int f = static_cast<int>(
+          std::find_if(c.flows.begin(), c.flows.end(),
+                       [&](const FlowSpec& fl) { return fl.name == dc.flows[turn % dc.flows.size()]; }) -
+          c.flows.begin());
+      ++turn;
+      // Prefill parties are drawn like the flow's arrivals.
+      if (!PlaceParty(f, DrawParty(c.flows[f], rng), &dc.region, rng)) ++failures;
+    }
+  }
+  for (size_t i = 0; i < states_.size(); ++i) {
+    if (m.agents[i].scripted >= 0) {
+      const AgentState& s = m.scripted->states()[m.agents[i].scripted];
+      const int group = states_[i].group_id;
+      states_[i] = s;
+      states_[i].group_id = group;
+    }
+    states_[i].gait_phase_rad = 0.0;
+  }
+}
+
+Crowd::~Crowd() = default;
+
+void Crowd::Advance(double dt_s) {
+  CB_CHECK(dt_s > 0.0, "Crowd::Advance: dt_s must be > 0");
+  const int n = static_cast<int>(std::ceil(dt_s / impl_->config.substep_s - 1e-9));
+  const double h = dt_s / n;
+  const double start = time_s_;
+  for (int k = 1; k <= n; ++k) {
+    time_s_ = start + k * h;
+    Substep(h);
+  }
+  time_s_ = start + dt_s;
+}
+
+void Crowd::Substep(double h) {
+  RunEvents();
+  RunFlows(h);
+  if (impl_->scripted) {
+    impl_->scripted->Advance(h);
+    for (size_t k = 0; k < impl_->scripted_agent.size(); ++k) {
+      AgentState& st = states_[impl_->scripted_agent[k]];
+      const int group = st.group_id;
+      st = impl_->scripted->states()[k];
+      st.odometer_m = ScriptedPaths::WalkedDistance(specs_[impl_->scripted_agent[k]], kInf, time_s_);
+      st.group_id = group;
+    }
+  }
+  Integrate(h);
+  Project();
+  FollowRoutes();
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Groups and events
+
+void Crowd::SetGroup(int index, int group_id) {
+  Impl& m = *impl_;
+  const int old = states_[index].group_id;
+  if (old == group_id) return;
+  if (old >= 0) {
+    auto& members = m.groups[old];
+    members.erase(std::remove(members.begin(), members.end(), index), members.end());
+    if (members.empty()) m.groups.erase(old);
+  }
+  states_[index].group_id = group_id;
+  if (group_id >= 0) {
+    auto& members = m.groups[group_id];
+    members.push_back(index);
+    std::sort(members.begin(), members.end());
+  }
+}
+
+namespace {
+
+int IndexOfId(const std::vector<AgentState>& states, int id) {
+  for (size_t i = 0; i < states.size(); ++i)
+    if (states[i].id == id) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace
+
+void Crowd::RunEvents() {
+  Impl& m = *impl_;
+  const CrowdConfig& c = m.config;
+  // A member that joins a group takes its route and the group walks at its slowest pace.
+  auto adopt = [&](int group_id) {
+    auto it = m.groups.find(group_id);
+    if (it == m.groups.end()) return;
+    const std::vector<int>& members = it->second;
+    double v0 = kInf;
+    for (int i : members) v0 = std::min(v0, m.agents[i].v0_own);
+    const Impl::Agent lead = m.agents[members[0]];
+    for (int i : members) {
+      Impl::Agent& a = m.agents[i];
+      a.v0 = v0;
+      if (&a == &m.agents[members[0]]) continue;
+      a.route = lead.route;
+      a.waypoint = lead.waypoint;
+      a.end = lead.end;
+      a.sink = lead.sink;
+      a.has_sink = lead.has_sink;
+    }
+  };
+  while (m.next_event < m.event_order.size() &&
+         c.events[m.event_order[m.next_event]].time_s <= time_s_ + 1e-9) {
+    const CrowdEvent& e = c.events[m.event_order[m.next_event++]];
+    GroupEvent ge;
+    ge.time_s = time_s_;
+    switch (e.type) {
+      case CrowdEvent::Type::kSplit: {
+        int into = e.other_group;
+        if (into < 0) into = m.groups.empty() ? 0 : std::max(m.groups.rbegin()->first + 1, 0);
+        std::vector<int> leaving;
+        for (int id : e.agent_ids) leaving.push_back(IndexOfId(states_, id));
+        for (int i : leaving) {
+          SetGroup(i, into);
+          ge.agent_ids.push_back(states_[i].id);
+        }
+        if (!e.route_m.empty()) {
+          Impl::Agent& lead = m.agents[leaving[0]];
+          lead.route = e.route_m;
+          lead.route.insert(lead.route.begin(), states_[leaving[0]].p_W);
+          lead.waypoint = 1;
+          lead.has_sink = false;
+          if (lead.end == PathEnd::kLeave && !m.agents[leaving[0]].has_sink) lead.end = PathEnd::kLeave;
+        }
+        for (int i : leaving) m.agents[i].v0 = m.agents[i].v0_own;
+        adopt(into);
+        adopt(e.group);
+        ge.type = GroupEvent::Type::kSplit;
+        ge.from_groups = {e.group};
+        ge.into_groups = {e.group, into};
+        break;
+      }
+      case CrowdEvent::Type::kMerge: {
+        const std::vector<int> absorbed = m.groups[e.other_group];
+        for (int i : absorbed) {
+          SetGroup(i, e.group);
+          ge.agent_ids.push_back(states_[i].id);
+        }
+        adopt(e.group);
+        ge.type = GroupEvent::Type::kMerge;
+        ge.from_groups = {e.group, e.other_group};
+        ge.into_groups = {e.group};
+        break;
+      }
+      case CrowdEvent::Type::kJoin: {
+        const int i = IndexOfId(states_, e.agent_ids[0]);
+        ge.from_groups = {states_[i].group_id};
+        SetGroup(i, e.group);
+        adopt(e.group);
+        ge.type = GroupEvent::Type::kJoin;
+        ge.into_groups = {e.group};
+        ge.agent_ids = {e.agent_ids[0]};
+        break;
+      }
+      case CrowdEvent::Type::kStop: {
+        const int i = IndexOfId(states_, e.agent_ids[0]);
+        m.agents[i].stop_until = e.duration_s > 0.0 ? time_s_ + e.duration_s : kInf;
+        // It comes to rest where the relaxation takes it: about v τ further on.
+        m.agents[i].anchor = states_[i].p_W + states_[i].v_W * m.config.social_force.relaxation_time_s;
+        continue;  // not a group event
+      }
+    }
+    group_events_.push_back(std::move(ge));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Flows
+
+void Crowd::Deactivate(int index) {
+  Impl& m = *impl_;
+  SetGroup(index, -1);
+  AgentState& st = states_[index];
+  st.active = false;
+  st.v_W.setZero();
+  st.speed_mps = 0.0;
+  Impl::Agent& a = m.agents[index];
+  a.social = false;
+  if (a.flow >= 0) m.flows[a.flow].free[specs_[index].kind].push_back(index);
+}
+
+bool Crowd::PlaceParty(int flow, const std::vector<AgentKind>& kinds, const Region* inside,
+                       Rng& rng) {
+  Impl& m = *impl_;
+  const FlowSpec& fs = m.config.flows[flow];
+  Impl::Flow& fl = m.flows[flow];
+  // Bodies: the most recently freed of each kind.
+  std::map<AgentKind, size_t> need;
+  for (AgentKind k : kinds) ++need[k];
+  for (const auto& [k, n] : need)
+    if (fl.free[k].size() < n) return false;
+  std::vector<int> bodies;
+  {
+    std::map<AgentKind, size_t> taken;
+    for (AgentKind k : kinds) {
+      const auto& list = fl.free[k];
+      bodies.push_back(list[list.size() - 1 - taken[k]++]);
+    }
+  }
+  const Region& area = inside ? *inside : fs.source;
+  const Eigen::Vector2d goal = fs.sink.RandomPoint(rng);
+  // Members side by side across the walking direction.
+  for (int tries = 0; tries < 20; ++tries) {
+    const Eigen::Vector2d centre = area.RandomPoint(rng);
+    const Eigen::Vector2d first = fs.via_m.empty() || inside ? goal : fs.via_m[0];
+    const Eigen::Vector2d dir = SafeNormal(first - centre, (first - centre).norm());
+    const double heading = std::atan2(dir.y(), dir.x());
+    std::vector<double> offsets;
+    double width = 0.0;
+    for (int b : bodies) {
+      const double w = 2.0 * Footprint(specs_[b].kind, specs_[b].height_m).front().radius_m;
+      offsets.push_back(width + 0.5 * w);
+      width += w + kPartySpacing_m;
+    }
+    width -= kPartySpacing_m;
+    std::vector<Eigen::Vector2d> where;
+    bool free = true;
+    for (size_t k = 0; k < bodies.size() && free; ++k) {
+      const Eigen::Vector2d p = centre + Right(dir) * (offsets[k] - 0.5 * width);
+      where.push_back(p);
+      ForEachDisc(m.agents[bodies[k]].discs, p, heading, [&](const Eigen::Vector2d& q, double r) {
+        if ((q.array() - r < m.config.walkable_min_m.array()).any() ||
+            (q.array() + r > m.config.walkable_max_m.array()).any())
+          free = false;
+        for (const auto& o : m.config.obstacles)
+          if ((q - o.center_m).norm() < o.radius_m + r + kPlacementGap_m) free = false;
+        for (size_t j = 0; j < states_.size() && free; ++j) {
+          if (!states_[j].active || (states_[j].p_W - q).norm() > r + m.agents[j].bound_r + 0.5)
+            continue;
+          ForEachDisc(m.agents[j].discs, states_[j].p_W, states_[j].heading_rad,
+                      [&](const Eigen::Vector2d& qj, double rj) {
+                        if ((qj - q).norm() < r + rj + kPlacementGap_m) free = false;
+                      });
+        }
+      });
+    }
+    if (!free) continue;
+    const int group = bodies.size() > 1 ? m.next_flow_group_id++ : -1;
+    double v0 = kInf;
+    std::vector<double> own;
+    for (int b : bodies) {
+      const KindProfile& prof = Profile(specs_[b].kind);
+      own.push_back(std::clamp(rng.Normal(prof.speed_mean_mps, prof.speed_sd_mps),
+                               prof.speed_min_mps, prof.speed_max_mps));
+      v0 = std::min(v0, own.back());
+    }
+    for (size_t k = 0; k < bodies.size(); ++k) {
+      const int b = bodies[k];
+      auto& list = fl.free[specs_[b].kind];
+      list.erase(std::find(list.begin(), list.end(), b));
+      Impl::Agent& a = m.agents[b];
+      a.social = true;
+      a.standing = false;
+      a.stop_until = -1.0;
+      a.v0_own = own[k];
+      a.v0 = bodies.size() > 1 ? v0 : own[k];
+      a.route.clear();
+      a.route.push_back(where[k]);
+      if (!inside) a.route.insert(a.route.end(), fs.via_m.begin(), fs.via_m.end());
+      a.route.push_back(goal);
+      a.waypoint = 1;
+      a.end = PathEnd::kLeave;
+      a.sink = fs.sink;
+      a.has_sink = true;
+      AgentState& st = states_[b];
+      st = AgentState{};
+      st.id = m.next_arrival_id++;
+      st.kind = specs_[b].kind;
+      st.active = true;
+      st.p_W = where[k];
+      st.heading_rad = heading;
+      st.v_W = dir * a.v0;
+      st.speed_mps = a.v0;
+      if (group >= 0) SetGroup(b, group);
+    }
+    return true;
+  }
+  return false;
+}
+
+void Crowd::RunFlows(double h) {
+  Impl& m = *impl_;
+  const CrowdConfig& c = m.config;
+  // Poisson arrivals of parties for flows that no density controller drives.
+  for (size_t f = 0; f < c.flows.size(); ++f) {
+    Impl::Flow& fl = m.flows[f];
+    const FlowSpec& fs = c.flows[f];
+    if (fl.controlled || fs.rate_pps <= 0.0) continue;
+    const double party_rate = fs.rate_pps / MeanPartySize(fs);
+    while (fl.next_arrival_s <= time_s_ && fl.next_arrival_s <= fs.stop_s) {
+      fl.pending.push_back({DrawParty(fs, fl.rng)});
+      fl.next_arrival_s += -std::log(1.0 - fl.rng.Uniform()) / party_rate;
+    }
+  }
+  // Density control: one party at a time, at most one every 0.2 s per region.
+  for (size_t d = 0; d < c.density.size(); ++d) {
+    const DensityControl& dc = c.density[d];
+    if (time_s_ - m.last_release_s[d] < 0.2) continue;
+    double pending_persons = 0.0;
+    for (const std::string& name : dc.flows)
+      for (size_t f = 0; f < c.flows.size(); ++f)
+        if (c.flows[f].name == name)
+          for (const auto& p : m.flows[f].pending)
+            for (AgentKind k : p.kinds) pending_persons += Profile(k).persons;
+    const double missing = dc.target_ppm2 * dc.region.Area_m2() -
+                           Density(dc.region) * dc.region.Area_m2() - pending_persons;
+    if (missing <= 0.0) continue;
+    // The flow with the fewest waiting parties gets it (file order breaks ties).
+    int best = -1;
+    for (const std::string& name : dc.flows)
+      for (size_t f = 0; f < c.flows.size(); ++f)
+        if (c.flows[f].name == name && time_s_ >= c.flows[f].start_s && time_s_ <= c.flows[f].stop_s &&
+            (best < 0 || m.flows[f].pending.size() < m.flows[best].pending.size()))
+          best = static_cast<int>(f);
+    if (best < 0) continue;
+    m.flows[best].pending.push_back({DrawParty(c.flows[best], m.flows[best].rng)});
+    m.last_release_s[d] = time_s_;
+  }
+  // Waiting parties enter as soon as there is room at the source (first come, first served).
+  (void)h;
+  for (size_t f = 0; f < c.flows.size(); ++f) {
+    Impl::Flow& fl = m.flows[f];
+    while (!fl.pending.empty() && PlaceParty(static_cast<int>(f), fl.pending.front().kinds, nullptr, fl.rng))
+      fl.pending.erase(fl.pending.begin());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Social forces
+
+void Crowd::Integrate(double h) {
+  Impl& m = *impl_;
+  const SocialForceParams& sf = m.config.social_force;
+  const size_t n = states_.size();
+  m.positions.resize(n);
+  for (size_t i = 0; i < n; ++i)
+    m.positions[i] = states_[i].active ? states_[i].p_W : Eigen::Vector2d(NAN, NAN);
+  m.grid.Build(m.positions, std::max(1.0, 0.5 * m.search_radius_m));
+  const double cos_view = std::cos(0.5 * sf.view_angle_deg * kDegToRad);
+  const double half_vision = sf.group_vision_deg * kDegToRad;
+  const int fluct_slot = static_cast<int>(std::floor(time_s_ / kFluctuationPeriod_s));
+  const int fluct_prev = static_cast<int>(std::floor((time_s_ - h) / kFluctuationPeriod_s));
+
+  for (size_t i = 0; i < n; ++i) {
+    Impl::Agent& a = m.agents[i];
+    AgentState& st = states_[i];
+    a.accel.setZero();
+    if (!a.social || !st.active) continue;
+    // Desired velocity (HM95 eq. 2): towards the current waypoint at v⁰; standing and stopped
+    // agents hold their anchor (they step back to it when pushed).
+    const bool holding = a.standing || a.stop_until > time_s_ - 1e-9;
+    Eigen::Vector2d e(std::cos(st.heading_rad), std::sin(st.heading_rad));
+    Eigen::Vector2d v_desired(0, 0);
+    if (holding) {
+      const Eigen::Vector2d back = a.anchor - st.p_W;
+      const double d = back.norm();
+      if (d > 0.05) v_desired = back / d * std::min(0.5, d);
+    } else {
+      const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
+      const double d = to.norm();
+      e = SafeNormal(to, d);
+      double speed = a.v0;
+      const bool last = a.waypoint + 1 == a.route.size();
+      if (last && a.end == PathEnd::kStop) speed *= std::min(1.0, d / kArrivalSlowdown_m);
+      v_desired = e * speed;
+    }
+    Eigen::Vector2d f = (v_desired - st.v_W) / sf.relaxation_time_s;
+
+    // Repulsion from other agents (HM95 eqs. 3–4, 7): the elliptical potential of β about its
+    // step y = v_β Δt, seen from the nearest pair of footprint discs.
+    m.grid.ForEachCandidate(st.p_W, m.search_radius_m, [&](int j) {
+      if (j == static_cast<int>(i) || !states_[j].active) return;
+      const AgentState& sj = states_[j];
+      if ((sj.p_W - st.p_W).squaredNorm() > m.search_radius_m * m.search_radius_m) return;
+      double best_gap = kInf;
+      Eigen::Vector2d best_d(1, 0);
+      ForEachDisc(a.discs, st.p_W, st.heading_rad, [&](const Eigen::Vector2d& qi, double ri) {
+        ForEachDisc(m.agents[j].discs, sj.p_W, sj.heading_rad,
+                    [&](const Eigen::Vector2d& qj, double rj) {
+                      const Eigen::Vector2d d = qi - qj;
+                      const double gap = d.norm() - ri - rj;
+                      if (gap < best_gap) best_gap = gap, best_d = d;
+                    });
+      });
+      const Eigen::Vector2d n_ij = SafeNormal(best_d, best_d.norm());
+      const Eigen::Vector2d r = n_ij * std::max(best_gap + 2.0 * sf.reference_radius_m, 0.05);
+      const Eigen::Vector2d y = sj.v_W * sf.step_time_s;
+      const double r_norm = r.norm(), ry_norm = (r - y).norm();
+      const double s = r_norm + ry_norm;
+      const double b = 0.5 * std::sqrt(std::max(s * s - y.squaredNorm(), 1e-8));
+      const double potential = sf.agent_strength_m2ps2 * std::exp(-b / sf.agent_range_m);
+      Eigen::Vector2d force = potential / sf.agent_range_m * s / (4.0 * b) *
+                              (r / r_norm + (ry_norm > 1e-9 ? Eigen::Vector2d((r - y) / ry_norm)
+                                                            : Eigen::Vector2d(r / r_norm)));
+      // Anisotropy (HM95 eq. 7): weaker from what lies behind (outside the view angle 2φ).
+      const bool in_view = e.dot(-force) >= force.norm() * cos_view;
+      force *= in_view ? 1.0 : sf.out_of_view_weight;
+      f += force;
+      // Passing side: someone ahead and approaching → a push to the right of the walking
+      // direction, scaled like the potential.
+      const Eigen::Vector2d to_j = -n_ij;
+      if (!holding && to_j.dot(e) > 0.7 && (sj.v_W - st.v_W).dot(to_j) < 0.0)
+        f += Right(e) * sf.keep_right_mps2 * potential / sf.agent_strength_m2ps2;
+    });
+
+    // Walls and pillars (HM95 eq. 5): U⁰ exp(−d/R) from the nearest point, d from the rim.
+    ForEachDisc(a.discs, st.p_W, st.heading_rad, [&](const Eigen::Vector2d& q, double r) {
+      const double k = sf.obstacle_strength_m2ps2 / sf.obstacle_range_m;
+      auto wall = [&](double d, const Eigen::Vector2d& normal) {
+        if (d < 1.5) f += normal * k * std::exp(-std::max(d, 0.0) / sf.obstacle_range_m);
+      };
+      wall(q.x() - r - m.config.walkable_min_m.x(), {1, 0});
+      wall(m.config.walkable_max_m.x() - q.x() - r, {-1, 0});
+      wall(q.y() - r - m.config.walkable_min_m.y(), {0, 1});
+      wall(m.config.walkable_max_m.y() - q.y() - r, {0, -1});
+      for (const auto& o : m.config.obstacles) {
+        const Eigen::Vector2d d = q - o.center_m;
+        const double dn = d.norm();
+        wall(dn - o.radius_m - r, SafeNormal(d, dn));
+      }
+    });
+
+    // Group terms (Moussaïd et al. 2010, eqs. 2–4).
+    if (st.group_id >= 0 && !holding) {
+      const std::vector<int>& members = m.groups[st.group_id];
+      if (members.size() >= 2) {
+        Eigen::Vector2d com(0, 0);
+        for (int k : members) com += states_[k].p_W;
+        com /= static_cast<double>(members.size());
+        const Eigen::Vector2d to_com = com - st.p_W;
+        const double d_com = to_com.norm();
+        // Gaze: the head turns by α to keep the centre of mass within the vision field φ;
+        // walking slows in proportion (f_vis = −β₁ α V).
+        if (d_com > 1e-6) {
+          const double angle = std::acos(std::clamp(e.dot(to_com / d_com), -1.0, 1.0));
+          const double alpha = std::max(0.0, angle - half_vision);
+          f += -sf.group_gaze * alpha * st.v_W;
+        }
+        // Attraction to the centre of mass beyond (N − 1)/2 m.
+        if (d_com > 0.5 * (members.size() - 1)) f += sf.group_attraction * to_com / d_com;
+        // Repulsion between members that come too close.
+        for (int k : members) {
+          if (k == static_cast<int>(i)) continue;
+          const Eigen::Vector2d d = st.p_W - states_[k].p_W;
+          const double gap = d.norm() - a.discs.front().radius_m - m.agents[k].discs.front().radius_m;
+          if (gap < sf.group_safety_gap_m) f += sf.group_repulsion * SafeNormal(d, d.norm());
+        }
+      }
+    }
+
+    // Fluctuation ξ (HM95 eq. 8), a fresh draw every kFluctuationPeriod_s.
+    if (fluct_slot != fluct_prev || substeps_done_ == 0)
+      a.xi = Eigen::Vector2d(a.rng.Normal(), a.rng.Normal()) * sf.fluctuation_mps2;
+    if (!holding) f += a.xi;
+    a.accel = f;
+  }
+
+  // Semi-implicit Euler, speed capped at v_max = 1.3 v⁰ (HM95 eq. 6).
+  for (size_t i = 0; i < n; ++i) {
+    Impl::Agent& a = m.agents[i];
+    AgentState& st = states_[i];
+    if (!a.social || !st.active) continue;
+    st.v_W += a.accel * h;
+    const double cap = a.standing || a.stop_until > time_s_ ? 0.6 : sf.max_speed_factor * a.v0;
+    const double speed = st.v_W.norm();
+    if (speed > cap) st.v_W *= cap / speed;
+    a.accel = st.p_W;  // remember the start of the step (for the velocity after projection)
+    st.p_W += st.v_W * h;
+  }
+  ++substeps_done_;
+  last_h_ = h;
+}
+
+// Hard contact: overlapping footprints are pushed apart along the line between their nearest
+// discs (Gauss–Seidel, CrowdConfig::projection_iterations sweeps; scripted agents do not give
+// way), then confined to the walkable area and out of pillars. Velocities become the step's
+// displacement, headings turn towards them at the kind's turn rate.
+void Crowd::Project() {
+  Impl& m = *impl_;
+  const size_t n = states_.size();
+  auto movable = [&](size_t i) { return m.agents[i].social && states_[i].active; };
+  for (size_t i = 0; i < n; ++i)
+    m.positions[i] = states_[i].active ? states_[i].p_W : Eigen::Vector2d(NAN, NAN);
+  m.grid.Build(m.positions, std::max(0.5, 2.0 * m.max_bound_r + 0.1));
+  std::vector<std::pair<int, int>> pairs;
+  for (size_t i = 0; i < n; ++i) {
+    if (!states_[i].active) continue;
+    m.grid.ForEachCandidate(states_[i].p_W, m.agents[i].bound_r + m.max_bound_r + 0.1, [&](int j) {
+      if (j <= static_cast<int>(i) || !states_[j].active) return;
+      if (!movable(i) && !movable(j)) return;
+      if ((states_[j].p_W - states_[i].p_W).norm() < m.agents[i].bound_r + m.agents[j].bound_r + 0.1)
+        pairs.emplace_back(static_cast<int>(i), j);
+    });
+  }
+  for (int iter = 0; iter < m.config.projection_iterations; ++iter) {
+    for (const auto& [i, j] : pairs) {
+      AgentState &si = states_[i], &sj = states_[j];
+      double deepest = 0.0;
+      Eigen::Vector2d normal(1, 0);
+      ForEachDisc(m.agents[i].discs, si.p_W, si.heading_rad, [&](const Eigen::Vector2d& qi, double ri) {
+        ForEachDisc(m.agents[j].discs, sj.p_W, sj.heading_rad, [&](const Eigen::Vector2d& qj, double rj) {
+          const Eigen::Vector2d d = qi - qj;
+          const double dn = d.norm();
+          const double pen = ri + rj - dn;
+          if (pen > deepest) deepest = pen, normal = SafeNormal(d, dn);
+        });
+      });
+      if (deepest <= 0.0) continue;
+      const double wi = movable(i) ? 1.0 : 0.0, wj = movable(j) ? 1.0 : 0.0;
+      const double push = (deepest + 1e-4) / (wi + wj);
+      si.p_W += normal * push * wi;
+      sj.p_W -= normal * push * wj;
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (!movable(i)) continue;
+      AgentState& st = states_[i];
+      ForEachDisc(m.agents[i].discs, st.p_W, st.heading_rad, [&](const Eigen::Vector2d& q, double r) {
+        Eigen::Vector2d shift(0, 0);
+        const Eigen::Vector2d lo = m.config.walkable_min_m.array() + r;
+        const Eigen::Vector2d hi = m.config.walkable_max_m.array() - r;
+        const Eigen::Vector2d clamped = q.cwiseMax(lo).cwiseMin(hi);
+        shift += clamped - q;
+        for (const auto& o : m.config.obstacles) {
+          const Eigen::Vector2d d = q + shift - o.center_m;
+          const double dn = d.norm();
+          if (dn < o.radius_m + r) shift += SafeNormal(d, dn) * (o.radius_m + r - dn);
+        }
+        st.p_W += shift;
+      });
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!movable(i)) continue;
+    Impl::Agent& a = m.agents[i];
+    AgentState& st = states_[i];
+    const Eigen::Vector2d step = st.p_W - a.accel;  // accel holds the step's start
+    st.v_W = step / last_h_;
+    st.speed_mps = st.v_W.norm();
+    const Eigen::Vector2d forward(std::cos(st.heading_rad), std::sin(st.heading_rad));
+    st.odometer_m += step.dot(forward);
+    // Heading follows the velocity once it is clear of jitter, at most turn_rate per second.
+    double target = st.heading_rad;
+    if (st.speed_mps > 0.15) {
+      target = std::atan2(st.v_W.y(), st.v_W.x());
+    } else if (!a.standing && a.stop_until <= time_s_ && a.waypoint < a.route.size()) {
+      const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
+      if (to.norm() > 0.3) target = std::atan2(to.y(), to.x());
+    }
+    const double turn = std::clamp(WrapAngle(target - st.heading_rad),
+                                   -a.profile->turn_rate_radps * last_h_,
+                                   a.profile->turn_rate_radps * last_h_);
+    st.heading_rad = WrapAngle(st.heading_rad + turn);
+    st.gait_phase_rad =
+        2.0 * M_PI * (st.odometer_m / GaitCycleLength(specs_[i]) -
+                      std::floor(st.odometer_m / GaitCycleLength(specs_[i])));
+  }
+}
+
+// Waypoints, ends of routes and sinks.
+void Crowd::FollowRoutes() {
+  Impl& m = *impl_;
+  for (size_t i = 0; i < states_.size(); ++i) {
+    Impl::Agent& a = m.agents[i];
+    AgentState& st = states_[i];
+    if (!a.social || !st.active || a.standing || a.route.empty()) continue;
+    if (a.stop_until > 0.0 && a.stop_until <= time_s_) a.stop_until = -1.0;  // resumes
+    if (a.has_sink && a.waypoint + 1 == a.route.size() && a.sink.Contains(st.p_W)) {
+      Deactivate(static_cast<int>(i));
+      continue;
+    }
+    const double d = (a.route[a.waypoint] - st.p_W).norm();
+    const bool last = a.waypoint + 1 == a.route.size();
+    if (!last) {
+      if (d < kWaypointReach_m) ++a.waypoint;
+      continue;
+    }
+    if (d > kGoalReach_m) continue;
+    switch (a.end) {
+      case PathEnd::kStop:
+        break;
+      case PathEnd::kLeave:
+        Deactivate(static_cast<int>(i));
+        break;
+      case PathEnd::kLoop:
+        a.waypoint = 0;
+        break;
+      case PathEnd::kBounce:
+        std::reverse(a.route.begin(), a.route.end());
+        a.waypoint = a.route.size() > 1 ? 1 : 0;
+        break;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Queries
+
+std::vector<std::pair<Eigen::Vector2d, double>> Crowd::FootprintDiscs(int index) const {
+  std::vector<std::pair<Eigen::Vector2d, double>> out;
+  ForEachDisc(impl_->agents[index].discs, states_[index].p_W, states_[index].heading_rad,
+              [&](const Eigen::Vector2d& q, double r) { out.emplace_back(q, r); });
+  return out;
+}
+
+FootprintOverlap Crowd::Overlap() const {
+  const Impl& m = *impl_;
+  FootprintOverlap o;
+  std::vector<Eigen::Vector2d> pts(states_.size());
+  for (size_t i = 0; i < states_.size(); ++i)
+    pts[i] = states_[i].active ? states_[i].p_W : Eigen::Vector2d(NAN, NAN);
+  SpatialGrid grid;
+  grid.Build(pts, std::max(0.5, 2.0 * m.max_bound_r));
+  for (size_t i = 0; i < states_.size(); ++i) {
+    if (!states_[i].active) continue;
+    grid.ForEachCandidate(pts[i], m.agents[i].bound_r + m.max_bound_r, [&](int j) {
+      if (j <= static_cast<int>(i) || !states_[j].active) return;
+      double deepest = 0.0;
+      ForEachDisc(m.agents[i].discs, pts[i], states_[i].heading_rad, [&](const Eigen::Vector2d& qi, double ri) {
+        ForEachDisc(m.agents[j].discs, pts[j], states_[j].heading_rad,
+                    [&](const Eigen::Vector2d& qj, double rj) {
+                      deepest = std::max(deepest, ri + rj - (qi - qj).norm());
+                    });
+      });
+      o.max_depth_m = std::max(o.max_depth_m, deepest);
+      if (deepest > kOverlapReport_m) ++o.pairs;
+    });
+  }
+  return o;
+}
+
+double Crowd::Density(const Region& region) const {
+  double persons = 0.0;
+  for (const AgentState& s : states_)
+    if (s.active && region.Contains(s.p_W)) persons += Profile(s.kind).persons;
+  return persons / region.Area_m2();
+}
+
+}  // namespace crowdbench::crowds

@@ -1,0 +1,258 @@
+#include "crowds/crowd.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "common/error.h"
+
+namespace crowdbench::crowds {
+namespace {
+
+AgentSpec Social(int id, std::vector<Eigen::Vector2d> route, double speed = 1.3,
+                 AgentKind kind = AgentKind::kPerson) {
+  AgentSpec s;
+  s.id = id;
+  s.kind = kind;
+  s.motion = Motion::kSocialForce;
+  s.path_m = std::move(route);
+  s.speed_mps = speed;
+  s.height_m = 1.75;
+  return s;
+}
+
+// Smallest gap between the footprints of agents i and j now (negative: overlap).
+double Gap(const Crowd& crowd, int i, int j) {
+  double gap = 1e9;
+  for (const auto& [qi, ri] : crowd.FootprintDiscs(i))
+    for (const auto& [qj, rj] : crowd.FootprintDiscs(j)) gap = std::min(gap, (qi - qj).norm() - ri - rj);
+  return gap;
+}
+
+TEST(SpatialGridTest, CandidatesCoverEveryPointWithinTheRadius) {
+  Rng rng(3);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 500; ++i) pts.emplace_back(rng.Uniform(-10, 10), rng.Uniform(-5, 5));
+  SpatialGrid grid;
+  grid.Build(pts, 1.3);
+  for (int q = 0; q < 50; ++q) {
+    const Eigen::Vector2d p(rng.Uniform(-12, 12), rng.Uniform(-7, 7));
+    std::vector<int> found;
+    grid.ForEachCandidate(p, 2.0, [&](int j) {
+      if ((pts[j] - p).norm() <= 2.0) found.push_back(j);
+    });
+    std::sort(found.begin(), found.end());
+    std::vector<int> brute;
+    for (int j = 0; j < 500; ++j)
+      if ((pts[j] - p).norm() <= 2.0) brute.push_back(j);
+    EXPECT_EQ(found, brute);
+  }
+}
+
+TEST(CrowdTest, HeadOnWalkersPassWithoutContact) {
+  // Exactly on one line, facing each other: only the passing-side preference breaks symmetry.
+  Crowd crowd({Social(1, {{0, 0}, {10, 0}}), Social(2, {{10, 0}, {0, 0}})}, CrowdConfig{}, 1);
+  double min_gap = 1e9;
+  for (int k = 0; k < 150; ++k) {
+    crowd.Advance(0.1);
+    min_gap = std::min(min_gap, Gap(crowd, 0, 1));
+  }
+  EXPECT_GT(min_gap, 0.05);
+  EXPECT_GT(crowd.states()[0].p_W.x(), 9.3);  // both arrived
+  EXPECT_LT(crowd.states()[1].p_W.x(), 0.7);
+  EXPECT_EQ(crowd.Overlap().pairs, 0);
+}
+
+TEST(CrowdTest, WallKeepsWalkerOff) {
+  CrowdConfig config;
+  config.walkable_min_m = {-1, -1.5};
+  config.walkable_max_m = {20, 1.5};
+  // The route runs 0.05 m from the wall's face: the wall's repulsion keeps the body off it.
+  Crowd crowd({Social(1, {{0, 1.2}, {15, 1.45}})}, config, 1);
+  double min_gap = 1e9;
+  for (int k = 0; k < 120; ++k) {
+    crowd.Advance(0.1);
+    const auto discs = crowd.FootprintDiscs(0);
+    min_gap = std::min(min_gap, 1.5 - discs[0].first.y() - discs[0].second);
+  }
+  EXPECT_GT(min_gap, 0.0);
+  EXPECT_GT(crowd.states()[0].p_W.x(), 12.0);  // and it walks on
+}
+
+TEST(CrowdTest, GroupOfFourKeepsItsFormationAlongACorridor) {
+  CrowdConfig config;
+  config.walkable_min_m = {-2, -2};
+  config.walkable_max_m = {40, 2};
+  std::vector<AgentSpec> specs;
+  const double speeds[] = {1.3, 1.25, 1.4, 1.2};
+  for (int i = 0; i < 4; ++i)
+    specs.push_back(Social(i + 1, {{0, -1.2 + 0.8 * i}, {35, 0}}, speeds[i]));
+  config.groups.push_back({7, {1, 2, 3, 4}});
+  Crowd crowd(specs, config, 1);
+  double worst_spread = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    crowd.Advance(0.1);
+    Eigen::Vector2d com(0, 0);
+    for (const auto& s : crowd.states()) com += s.p_W;
+    com /= 4.0;
+    if (k < 30) continue;  // 3 s to settle from the start line
+    for (const auto& s : crowd.states()) worst_spread = std::max(worst_spread, (s.p_W - com).norm());
+    for (const auto& s : crowd.states()) EXPECT_EQ(s.group_id, 7);
+  }
+  // Moussaïd's attraction threshold for N = 4 is 1.5 m from the centre of mass.
+  EXPECT_LT(worst_spread, 1.5);
+  double x = 0;
+  for (const auto& s : crowd.states()) x += s.p_W.x() / 4.0;
+  EXPECT_GT(x, 18.0);  // the group walked on, at about its slowest member's pace (1.2 m/s)
+  EXPECT_EQ(crowd.Overlap().pairs, 0);
+}
+
+TEST(CrowdTest, ScriptedSplitMakesTwoGroupsAtItsTime) {
+  CrowdConfig config;
+  std::vector<AgentSpec> specs;
+  for (int i = 0; i < 4; ++i) specs.push_back(Social(i + 1, {{0, -1.2 + 0.8 * i}, {30, 0}}));
+  config.groups.push_back({3, {1, 2, 3, 4}});
+  CrowdEvent split;
+  split.type = CrowdEvent::Type::kSplit;
+  split.time_s = 5.0;
+  split.group = 3;
+  split.other_group = 8;
+  split.agent_ids = {3, 4};
+  split.route_m = {{15, 10}};
+  config.events.push_back(split);
+  Crowd crowd(specs, config, 1);
+  for (int k = 0; k < 49; ++k) crowd.Advance(0.1);
+  for (const auto& s : crowd.states()) EXPECT_EQ(s.group_id, 3);
+  EXPECT_TRUE(crowd.group_events().empty());
+  crowd.Advance(0.1);  // t = 5.0
+  ASSERT_EQ(crowd.group_events().size(), 1u);
+  const GroupEvent& e = crowd.group_events()[0];
+  EXPECT_EQ(e.type, GroupEvent::Type::kSplit);
+  EXPECT_NEAR(e.time_s, 5.0, 1e-9);
+  EXPECT_EQ(e.from_groups, std::vector<int>({3}));
+  EXPECT_EQ(e.into_groups, std::vector<int>({3, 8}));
+  EXPECT_EQ(e.agent_ids, std::vector<int>({3, 4}));
+  const auto& st = crowd.states();
+  EXPECT_EQ(st[0].group_id, 3);
+  EXPECT_EQ(st[1].group_id, 3);
+  EXPECT_EQ(st[2].group_id, 8);
+  EXPECT_EQ(st[3].group_id, 8);
+  for (int k = 0; k < 60; ++k) crowd.Advance(0.1);
+  // The parts walk apart: the new group heads for (15, 10).
+  EXPECT_GT((st[2].p_W - st[0].p_W).norm(), 3.0);
+  EXPECT_GT(st[2].p_W.y(), st[0].p_W.y() + 2.0);
+}
+
+TEST(CrowdTest, MergeAndJoinChangeMembershipAndAreRecorded) {
+  CrowdConfig config;
+  std::vector<AgentSpec> specs = {Social(1, {{0, 0}, {30, 0}}), Social(2, {{0, 0.8}, {30, 0}}),
+                                  Social(3, {{0, 3}, {30, 3}}), Social(4, {{0, 3.8}, {30, 3}}),
+                                  Social(5, {{2, -3}, {30, -3}})};
+  config.groups = {{1, {1, 2}}, {2, {3, 4}}};
+  CrowdEvent merge;
+  merge.type = CrowdEvent::Type::kMerge;
+  merge.time_s = 2.0;
+  merge.group = 1;
+  merge.other_group = 2;
+  CrowdEvent join;
+  join.type = CrowdEvent::Type::kJoin;
+  join.time_s = 3.0;
+  join.group = 1;
+  join.agent_ids = {5};
+  config.events = {join, merge};  // out of time order on purpose
+  Crowd crowd(specs, config, 1);
+  for (int k = 0; k < 80; ++k) crowd.Advance(0.1);
+  for (const auto& s : crowd.states()) EXPECT_EQ(s.group_id, 1);
+  ASSERT_EQ(crowd.group_events().size(), 2u);
+  EXPECT_EQ(crowd.group_events()[0].type, GroupEvent::Type::kMerge);
+  EXPECT_EQ(crowd.group_events()[1].type, GroupEvent::Type::kJoin);
+  EXPECT_EQ(crowd.group_events()[1].from_groups, std::vector<int>({-1}));
+  // Five walk together now: all within (N − 1)/2 + 1 m of their centre.
+  Eigen::Vector2d com(0, 0);
+  for (const auto& s : crowd.states()) com += s.p_W / 5.0;
+  for (const auto& s : crowd.states()) EXPECT_LT((s.p_W - com).norm(), 3.0);
+}
+
+TEST(CrowdTest, EventsNamingUnknownGroupsAreRefused) {
+  CrowdConfig config;
+  config.groups = {{1, {1, 2}}};
+  CrowdEvent merge;
+  merge.type = CrowdEvent::Type::kMerge;
+  merge.time_s = 2.0;
+  merge.group = 1;
+  merge.other_group = 5;
+  config.events = {merge};
+  try {
+    Crowd crowd({Social(1, {{0, 0}, {9, 0}}), Social(2, {{0, 1}, {9, 0}})}, config, 1);
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("events[0]: group 5 does not exist at 2 s"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(CrowdTest, StopHoldsTheAgentForItsDuration) {
+  CrowdConfig config;
+  CrowdEvent stop;
+  stop.type = CrowdEvent::Type::kStop;
+  stop.time_s = 2.0;
+  stop.duration_s = 3.0;
+  stop.agent_ids = {1};
+  config.events = {stop};
+  Crowd crowd({Social(1, {{0, 0}, {20, 0}}, 1.0)}, config, 1);
+  for (int k = 0; k < 35; ++k) crowd.Advance(0.1);  // t = 3.5: stopped since 2 s
+  const double x_stopped = crowd.states()[0].p_W.x();
+  for (int k = 0; k < 14; ++k) {  // until t = 4.9
+    crowd.Advance(0.1);
+    EXPECT_LT(crowd.states()[0].speed_mps, 0.15);
+  }
+  EXPECT_NEAR(crowd.states()[0].p_W.x(), x_stopped, 0.1);
+  for (int k = 0; k < 30; ++k) crowd.Advance(0.1);  // t = 7.9: walking again
+  EXPECT_GT(crowd.states()[0].p_W.x(), x_stopped + 1.5);
+}
+
+// A flow through a density-controlled region, the run repeated: the same seed gives the same
+// states bit for bit, another seed others.
+std::vector<AgentState> RunFlow(uint64_t seed) {
+  CrowdConfig config;
+  config.walkable_min_m = {0, 0};
+  config.walkable_max_m = {20, 8};
+  FlowSpec f;
+  f.name = "platform";
+  f.source = Region::Box("a", {0.5, 0.5}, {2.5, 7.5});
+  f.sink = Region::Box("b", {18, 0.5}, {19.5, 7.5});
+  f.group_share = 0.7;
+  f.kind_weights = {6, 1, 0, 1, 1, 1, 1};
+  f.capacity = 80;
+  config.flows = {f};
+  config.density.push_back({Region::Box("middle", {6, 1}, {14, 7}), 1.0, {"platform"}, true});
+  std::vector<AgentSpec> specs = FlowPoolSpecs(f, 1000, 5);
+  for (auto& s : specs) s.pool_flow = 0;
+  Crowd crowd(specs, config, seed);
+  for (int k = 0; k < 100; ++k) crowd.Advance(1.0 / 15);
+  return crowd.states();
+}
+
+bool SameBits(const std::vector<AgentState>& a, const std::vector<AgentState>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double va[] = {a[i].p_W.x(), a[i].p_W.y(), a[i].v_W.x(), a[i].v_W.y(), a[i].heading_rad, a[i].odometer_m};
+    const double vb[] = {b[i].p_W.x(), b[i].p_W.y(), b[i].v_W.x(), b[i].v_W.y(), b[i].heading_rad, b[i].odometer_m};
+    if (std::memcmp(va, vb, sizeof va) != 0 || a[i].id != b[i].id || a[i].active != b[i].active ||
+        a[i].group_id != b[i].group_id)
+      return false;
+  }
+  return true;
+}
+
+TEST(CrowdTest, SameSeedSameTrajectoriesBitForBit) {
+  const auto a = RunFlow(11), b = RunFlow(11), c = RunFlow(12);
+  EXPECT_TRUE(SameBits(a, b));
+  EXPECT_FALSE(SameBits(a, c));
+  int active = 0;
+  for (const auto& s : a) active += s.active;
+  EXPECT_GT(active, 20);
+}
+
+}  // namespace
+}  // namespace crowdbench::crowds
