@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "crowds/kinds.h"
@@ -10,7 +11,7 @@ namespace crowdbench::apps {
 namespace {
 
 const cv::Scalar kFound(0, 200, 0), kMissed(0, 0, 255), kOptional(160, 160, 160),
-    kHidden(215, 215, 215), kHit(255, 255, 0), kFalse(255, 0, 255);
+    kHidden(215, 215, 215), kHit(255, 255, 0), kFalse(255, 0, 255), kGroup(40, 160, 230);
 
 // Floor (m) to map pixels: the hall at a fixed scale, x to the right, y up.
 struct MapFrame {
@@ -102,7 +103,7 @@ cv::Mat DrawOverlay(const render::SensorFrame& frame, const sim::TruthFrame& tru
     for (int a : score->missed_agents) missed[a] = true;
   for (size_t a = 0; a < truth.agents.size(); ++a) {
     const sim::AgentTruth& t = truth.agents[a];
-    if (t.box.empty()) continue;
+    if (!t.active || t.box.empty()) continue;
     const int req = scoring::AgentRequirement(t, sc);
     const cv::Scalar colour = req < 2 ? cv::Scalar(160, 160, 160)
                               : missed[a] ? cv::Scalar(0, 0, 255)
@@ -143,13 +144,24 @@ cv::Mat DrawTopDown(const Scenario& s, const sim::TruthFrame& truth,
   std::vector<bool> missed(truth.agents.size(), false), false_det;
   if (score)
     for (int a : score->missed_agents) missed[a] = true;
+  // Members of a group are joined by a line to the first member drawn.
+  std::map<int, Eigen::Vector2d> group_first;
+  for (const sim::AgentTruth& t : truth.agents) {
+    if (!t.active || t.group_id < 0) continue;
+    auto [it, fresh] = group_first.emplace(t.group_id, t.p_W);
+    if (!fresh) cv::line(img, f(it->second), f(t.p_W), kGroup, 1, cv::LINE_AA);
+  }
   for (size_t a = 0; a < truth.agents.size(); ++a) {
     const sim::AgentTruth& t = truth.agents[a];
+    if (!t.active) continue;
     const int req = scoring::AgentRequirement(t, s.scoring);
     const cv::Scalar colour = req == 0 ? kHidden : req == 1 ? kOptional : missed[a] ? kMissed
                                                                                       : kFound;
-    const double r = crowds::FootprintBoundRadius(s.world.agents[a].kind, s.world.agents[a].height_m);
-    cv::circle(img, f(t.p_W), f.Px(r), colour, 2, cv::LINE_AA);
+    const crowds::AgentSpec& spec = s.world.agents[a];
+    const double r = crowds::FootprintBoundRadius(spec.kind, spec.height_m);
+    const Eigen::Vector2d forward(std::cos(t.heading_rad), std::sin(t.heading_rad));
+    for (const crowds::FootprintDisc& d : crowds::Footprint(spec.kind, spec.height_m))
+      cv::circle(img, f(t.p_W + d.forward_m * forward), f.Px(d.radius_m), colour, 2, cv::LINE_AA);
     cv::arrowedLine(img, f(t.p_W), f(t.p_W + t.v_W), colour, 1, cv::LINE_AA, 0, 0.2);
     cv::putText(img, std::to_string(t.id), f(t.p_W) + cv::Point(f.Px(r) + 2, -2),
                 cv::FONT_HERSHEY_SIMPLEX, 0.35, colour, 1, cv::LINE_AA);
@@ -178,16 +190,19 @@ cv::Mat DrawTopDownRun(const Scenario& s, const std::vector<sim::TruthFrame>& tr
                        const std::vector<scoring::FrameScore>* scores) {
   const MapFrame f = MapOf(s);
   cv::Mat img = DrawMapBase(s, f);
-  for (size_t a = 0; a < s.world.agents.size(); ++a) {
-    std::vector<cv::Point> track;
-    for (const auto& frame : truth) track.push_back(f(frame.agents[a].p_W));
+  // One track per agent id (a pooled body carries several agents one after another).
+  std::map<int, std::vector<cv::Point>> tracks;
+  for (const auto& frame : truth)
+    for (const sim::AgentTruth& t : frame.agents)
+      if (t.active) tracks[t.id].push_back(f(t.p_W));
+  const bool label = tracks.size() <= 60;  // beyond that, labels hide the tracks
+  for (const auto& [id, track] : tracks) {
     cv::polylines(img, std::vector<std::vector<cv::Point>>{track}, false, cv::Scalar(90, 90, 90),
                   1, cv::LINE_AA);
-    if (!track.empty()) {
-      cv::circle(img, track.back(), 3, cv::Scalar(90, 90, 90), cv::FILLED, cv::LINE_AA);
-      cv::putText(img, std::to_string(truth.back().agents[a].id), track.back() + cv::Point(4, -4),
+    cv::circle(img, track.back(), 3, cv::Scalar(90, 90, 90), cv::FILLED, cv::LINE_AA);
+    if (label)
+      cv::putText(img, std::to_string(id), track.back() + cv::Point(4, -4),
                   cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-    }
   }
   if (outputs && scores) {
     for (size_t i = 0; i < outputs->size(); ++i) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -29,6 +30,55 @@ StageStats StatsOf(const std::vector<double>& ms) {
   s.p90_ms = Percentile(ms, 0.9);
   return s;
 }
+
+namespace {
+
+using json = nlohmann::json;
+
+// The crowd the sensor faced: who was there, in groups or not, how dense, and whether any two
+// bodies overlapped.
+json CrowdJson(const RunResult& run) {
+  std::map<std::string, std::set<int>> ids_by_kind;
+  std::set<int> ids, grouped;
+  int max_active = 0, frames_with_overlap = 0, max_pairs = 0;
+  double max_overlap = 0.0, persons_sum = 0.0;
+  for (const sim::TruthFrame& f : run.truth) {
+    int active = 0;
+    for (const sim::AgentTruth& a : f.agents) {
+      if (!a.active) continue;
+      ++active;
+      persons_sum += a.persons;
+      ids.insert(a.id);
+      ids_by_kind[a.kind].insert(a.id);
+      if (a.group_id >= 0) grouped.insert(a.id);
+    }
+    max_active = std::max(max_active, active);
+    max_pairs = std::max(max_pairs, f.overlapping_pairs);
+    frames_with_overlap += f.overlapping_pairs > 0;
+    max_overlap = std::max(max_overlap, f.max_overlap_m);
+  }
+  json kinds = json::object();
+  for (const auto& [kind, set] : ids_by_kind) kinds[kind] = set.size();
+  json events = json::array();
+  for (const crowds::GroupEvent& e : run.group_events)
+    events.push_back({{"t_s", e.time_s},
+                      {"type", crowds::GroupEventName(e.type)},
+                      {"from_groups", e.from_groups},
+                      {"into_groups", e.into_groups},
+                      {"agent_ids", e.agent_ids}});
+  return {{"agents_seen", ids.size()},
+          {"agents_by_kind", kinds},
+          {"share_in_groups", ids.empty() ? 0.0 : double(grouped.size()) / ids.size()},
+          {"max_agents_at_once", max_active},
+          {"mean_persons_per_frame", run.truth.empty() ? 0.0 : persons_sum / run.truth.size()},
+          {"footprint_overlap",
+           {{"frames_with_overlap", frames_with_overlap},
+            {"max_pairs", max_pairs},
+            {"max_depth_m", max_overlap}}},
+          {"group_events", events}};
+}
+
+}  // namespace
 
 std::string ReportJson(const RunResult& run) {
   using nlohmann::json;
@@ -71,6 +121,7 @@ std::string ReportJson(const RunResult& run) {
   j["ground_truth"] = {{"agent_frames_seen", seen},
                        {"agent_frames_in_view_but_hidden", hidden},
                        {"mean_visibility_when_seen", seen ? vis_sum / seen : 0.0}};
+  j["crowd"] = CrowdJson(run);
   json timing = json::object();
   for (const std::string& stage : run.stage_order) {
     auto it = run.stage_ms.find(stage);
@@ -104,19 +155,40 @@ std::string FramesCsv(const RunResult& run) {
 
 std::string TruthCsv(const RunResult& run) {
   std::ostringstream o;
-  o << "frame,t_s,agent_id,kind,group_id,x_m,y_m,vx_mps,vy_mps,head_x_m,head_y_m,head_z_m,"
+  o << "frame,t_s,agent_id,kind,class,persons,group_id,x_m,y_m,heading_rad,vx_mps,vy_mps,"
+       "head_x_m,head_y_m,head_z_m,"
        "centroid_depth_m,visible_px,valid_depth_px,unoccluded_px,silhouette_px,visibility,"
        "truncated,box_x0,box_y0,box_x1,box_y1\n";
   for (const sim::TruthFrame& f : run.truth)
-    for (const sim::AgentTruth& a : f.agents)
-      o << Format("%d,%.4f,%d,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,%.4f,%d,%d,%d,"
-                  "%d,%d\n",
-               f.index, f.t_s, a.id, a.kind.c_str(), a.group_id, a.p_W.x(), a.p_W.y(), a.v_W.x(),
+    for (const sim::AgentTruth& a : f.agents) {
+      if (!a.active) continue;
+      o << Format("%d,%.4f,%d,%s,%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,"
+                  "%.4f,%d,%d,%d,%d,%d\n",
+               f.index, f.t_s, a.id, a.kind.c_str(), a.seed_class.c_str(), a.persons, a.group_id,
+               a.p_W.x(), a.p_W.y(), a.heading_rad, a.v_W.x(),
                a.v_W.y(), a.head_W.x(), a.head_W.y(), a.head_W.z(), a.centroid_depth_m,
                a.visible_px, a.valid_depth_px, a.unoccluded_px, a.silhouette_px, a.visibility,
                a.truncated ? 1 : 0,
                a.box.empty() ? -1 : a.box.x0, a.box.empty() ? -1 : a.box.y0,
                a.box.empty() ? -1 : a.box.x1, a.box.empty() ? -1 : a.box.y1);
+    }
+  return o.str();
+}
+
+std::string GroupEventsCsv(const RunResult& run) {
+  auto ids = [](const std::vector<int>& v) {
+    std::string s;
+    for (int x : v) {
+      if (!s.empty()) s += ' ';
+      s += std::to_string(x);
+    }
+    return s;
+  };
+  std::ostringstream o;
+  o << "t_s,type,from_groups,into_groups,agent_ids\n";
+  for (const crowds::GroupEvent& e : run.group_events)
+    o << Format("%.4f,%s,%s,%s,%s\n", e.time_s, std::string(crowds::GroupEventName(e.type)).c_str(),
+                ids(e.from_groups).c_str(), ids(e.into_groups).c_str(), ids(e.agent_ids).c_str());
   return o.str();
 }
 

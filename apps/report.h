@@ -15,6 +15,7 @@ StageStats StatsOf(const std::vector<double>& ms);
 std::string ReportJson(const RunResult& run);
 std::string FramesCsv(const RunResult& run);
 std::string TruthCsv(const RunResult& run);
+std::string GroupEventsCsv(const RunResult& run);
 std::string DetectionsCsv(const RunResult& run);
 std::string TimingsCsv(const RunResult& run);
 /// The summary table: one row per method.

@@ -155,6 +155,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
     if (options.progress) Progress(i + 1, run.frames, wall.ElapsedMs() / 1000.0);
   }
   for (auto& m : run.methods) m.summary = scoring::Summarise(m.scores);
+  run.group_events = source.world().crowd().group_events();
   for (int r = 0; r < render::kInvalidReasonCount; ++r)
     if (r != 0)
       run.invalid_fraction[render::InvalidReasonName(static_cast<render::InvalidReason>(r))] =
@@ -163,6 +164,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   if (writing) {
     WriteFileAtomic(out / "frames.csv", FramesCsv(run));
     WriteFileAtomic(out / "truth.csv", TruthCsv(run));
+    WriteFileAtomic(out / "group_events.csv", GroupEventsCsv(run));
     WriteFileAtomic(out / "detections.csv", DetectionsCsv(run));
     WriteFileAtomic(out / "timings.csv", TimingsCsv(run));
     const bool any = !run.methods.empty();

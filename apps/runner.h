@@ -6,6 +6,7 @@
 //   report.json     summary per method, timings per stage, sensor, machine
 //   frames.csv      per frame and method: counts, TP/FP/FN, error (no timings: reproducible)
 //   truth.csv       per frame and agent: the exact ground truth
+//   group_events.csv  splits, merges and joins of the motion model's groups
 //   detections.csv  per frame, method and detection: position, match
 //   timings.csv     per frame: milliseconds per stage
 //   scene.xml       the generated MuJoCo model;  scenario.yaml  the scenario as run
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "apps/scenario.h"
+#include "crowds/crowd.h"
 #include "perception/output.h"
 #include "scoring/score.h"
 #include "sim/ground_truth.h"
@@ -55,6 +57,7 @@ struct RunResult {
   std::vector<int> visibility_passes;  ///< Extra id passes per frame for the ground truth.
   double wall_s = 0;
   std::map<std::string, double> invalid_fraction;  ///< Per invalid-pixel reason, all frames.
+  std::vector<crowds::GroupEvent> group_events;    ///< Of the whole run, in time order.
 };
 
 RunResult RunScenario(const Scenario& scenario, const RunOptions& options);

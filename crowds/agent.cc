@@ -23,7 +23,10 @@ std::optional<AgentKind> KindFromName(std::string_view name) {
 
 std::string AllKindNames() {
   std::string s;
-  for (std::string_view n : kKindNames) s += (s.empty() ? "" : ", ") + std::string(n);
+  for (std::string_view n : kKindNames) {
+    if (!s.empty()) s += ", ";
+    s += n;
+  }
   return s;
 }
 

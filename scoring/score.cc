@@ -9,7 +9,7 @@
 namespace crowdbench::scoring {
 
 int AgentRequirement(const sim::AgentTruth& a, const ScoringConfig& c) {
-  if (a.visible_px <= 0) return 0;
+  if (!a.active || a.visible_px <= 0) return 0;
   const int px = c.require_valid_depth ? a.valid_depth_px : a.visible_px;
   const bool visible_enough = a.visibility < 0 || a.visibility >= c.min_visibility;
   return visible_enough && px >= c.min_visible_px ? 2 : 1;

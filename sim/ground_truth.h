@@ -18,8 +18,12 @@ struct BoxPx {
 
 struct AgentTruth {
   int id = 0;
-  std::string kind;   ///< "person", …
-  int group_id = -1;  ///< Motion model's group; -1 = alone.
+  bool active = true;      ///< False: a pooled body with no agent now (not in the scene).
+  std::string kind;        ///< Agent kind: "person", "child", "wheelchair", …
+  std::string seed_class;  ///< Its seed 001 class: person, wheelchair, push_wheelchair, …
+  int persons = 1;         ///< People in the agent (push_wheelchair: 2).
+  int group_id = -1;       ///< Motion model's group; -1 = alone.
+  double heading_rad = 0.0;  ///< Facing direction on the floor.
   Eigen::Vector2d p_W{0, 0};         ///< Footprint centre on the floor (m).
   Eigen::Vector2d v_W{0, 0};         ///< Velocity on the floor (m/s).
   Eigen::Vector3d head_W{0, 0, 0};   ///< Head centre (m).
@@ -39,7 +43,9 @@ struct AgentTruth {
 struct TruthFrame {
   int index = 0;
   double t_s = 0.0;
-  std::vector<AgentTruth> agents;
+  std::vector<AgentTruth> agents;  ///< One per body (see AgentTruth::active).
+  int overlapping_pairs = 0;       ///< Agent pairs whose footprints overlap by more than 1 mm.
+  double max_overlap_m = 0.0;      ///< Deepest footprint overlap (m).
 };
 
 }  // namespace crowdbench::sim

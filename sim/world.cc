@@ -110,7 +110,12 @@ World::World(const WorldConfig& config) : config_(config) {
   data_ = mj_makeData(model_);
   camera_id_ = mj_name2id(model_, mjOBJ_CAMERA, "sensor");
 
-  motion_ = std::make_unique<crowds::ScriptedPaths>(config_.agents);
+  crowds::CrowdConfig crowd = config_.crowd;
+  crowd.walkable_min_m = config_.hall.min_m;
+  crowd.walkable_max_m = config_.hall.max_m;
+  for (const scenes::Pillar& p : config_.hall.pillars)
+    crowd.obstacles.push_back({p.center_m, p.radius_m});
+  crowd_ = std::make_unique<crowds::Crowd>(config_.agents, std::move(crowd), config_.crowd_seed);
   std::unordered_map<int, int> root_agent;  // root body id → agent index
   for (size_t i = 0; i < config_.agents.size(); ++i) {
     const std::string name = "agent" + std::to_string(config_.agents[i].id);
@@ -149,12 +154,12 @@ World::~World() {
 }
 
 void World::Advance(double dt_s) {
-  motion_->Advance(dt_s);
+  crowd_->Advance(dt_s);
   WritePoses();
 }
 
 void World::WritePoses() {
-  const auto& states = motion_->states();
+  const auto& states = crowd_->states();
   for (size_t i = 0; i < states.size(); ++i) {
     const crowds::AgentState& s = states[i];
     mjtNum* pos = data_->mocap_pos + 3 * agent_mocap_[i];
@@ -162,6 +167,13 @@ void World::WritePoses() {
     pos[0] = s.p_W.x();
     pos[1] = s.p_W.y();
     pos[2] = 0.0;
+    if (!s.active) {
+      // A pooled body between agents waits far below the floor: outside the view frustum
+      // and past the far plane, so no pass draws it.
+      pos[0] = config_.camera.position_m.x();
+      pos[1] = config_.camera.position_m.y();
+      pos[2] = -10.0 * kFarPlane_m;
+    }
     quat[0] = std::cos(0.5 * s.heading_rad);
     quat[1] = 0.0;
     quat[2] = 0.0;
@@ -170,6 +182,7 @@ void World::WritePoses() {
   }
   agents_inside_hall_ = true;
   for (size_t i = 0; i < states.size(); ++i) {
+    if (!states[i].active) continue;
     const double r = crowds::FootprintBoundRadius(config_.agents[i].kind,
                                                   config_.agents[i].height_m) + 0.2;  // + arm swing
     const Eigen::Vector2d& p = states[i].p_W;
@@ -177,7 +190,7 @@ void World::WritePoses() {
         (p.array() + r > config_.hall.max_m.array()).any())
       agents_inside_hall_ = false;
   }
-  data_->time = motion_->time_s();
+  data_->time = crowd_->time_s();
   mj_kinematics(model_, data_);
   mj_camlight(model_, data_);
 }
@@ -185,15 +198,23 @@ void World::WritePoses() {
 TruthFrame World::Truth(int frame_index) const {
   TruthFrame t;
   t.index = frame_index;
-  t.t_s = motion_->time_s();
+  t.t_s = crowd_->time_s();
+  const crowds::FootprintOverlap overlap = crowd_->Overlap();
+  t.overlapping_pairs = overlap.pairs;
+  t.max_overlap_m = overlap.max_depth_m;
   const Eigen::Isometry3d X_CW = config_.camera.X_WC().inverse();
-  const auto& states = motion_->states();
+  const auto& states = crowd_->states();
   for (size_t i = 0; i < states.size(); ++i) {
     const crowds::AgentState& s = states[i];
     const crowds::AgentSpec& spec = config_.agents[i];
     AgentTruth a;
     a.id = s.id;
     a.kind = std::string(crowds::KindName(s.kind));
+    a.seed_class = std::string(crowds::Profile(s.kind).seed_class);
+    a.persons = crowds::Profile(s.kind).persons;
+    a.active = s.active;
+    a.group_id = s.group_id;
+    a.heading_rad = s.heading_rad;
     a.p_W = s.p_W;
     a.v_W = s.v_W;
     a.head_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::HeadHeight(spec));

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "crowds/agent.h"
-#include "crowds/motion.h"
+#include "crowds/crowd.h"
 #include "scenes/hall.h"
 #include "sim/ground_truth.h"
 
@@ -44,7 +44,12 @@ struct RenderQuality {
 
 struct WorldConfig {
   scenes::HallConfig hall;
+  /// One body per spec: explicit agents, spawned ones and the flows' pooled bodies.
   std::vector<crowds::AgentSpec> agents;
+  /// Groups, events, flows and density control; walkable area and obstacles are filled in
+  /// from the hall by the World.
+  crowds::CrowdConfig crowd;
+  uint64_t crowd_seed = 1;
   CameraMount camera;
   RenderQuality quality;
   /// Extra <worldbody> MJCF (calibration targets in tests and sensor checks).
@@ -64,13 +69,14 @@ class World {
   const std::string& mjcf() const { return mjcf_; }
   int camera_id() const { return camera_id_; }
   const CameraMount& camera() const { return config_.camera; }
-  double time_s() const { return motion_->time_s(); }
+  double time_s() const { return crowd_->time_s(); }
 
   /// Advances the crowd by dt_s and updates the model's poses and kinematics.
   void Advance(double dt_s);
 
   const std::vector<crowds::AgentSpec>& agent_specs() const { return config_.agents; }
-  const std::vector<crowds::AgentState>& agent_states() const { return motion_->states(); }
+  const std::vector<crowds::AgentState>& agent_states() const { return crowd_->states(); }
+  const crowds::Crowd& crowd() const { return *crowd_; }
   /// Index into agent_states() of the agent owning `geom_id`, or -1 for the static scene.
   int AgentOfGeom(int geom_id) const { return geom_agent_[geom_id]; }
   /// Whether a geom may stand between the sensor and an agent now. Never the floor (sensor and
@@ -82,7 +88,8 @@ class World {
            (geom_hides_[geom_id] == Hides::kWhenAgentsOutside && !agents_inside_hall_);
   }
 
-  /// Kinematic ground truth of the current instant (image fields left empty).
+  /// Kinematic ground truth of the current instant (image fields left empty). One row per
+  /// body, in spec order; rows of pooled bodies without an agent have active = false.
   TruthFrame Truth(int frame_index) const;
 
  private:
@@ -92,7 +99,7 @@ class World {
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
   int camera_id_ = -1;
-  std::unique_ptr<crowds::MotionModel> motion_;
+  std::unique_ptr<crowds::Crowd> crowd_;
   std::vector<int> agent_mocap_;      // per agent: mocap index
   std::vector<int> agent_qpos_;       // per agent: first qpos address of its joints
   std::vector<int> geom_agent_;       // per geom: agent index or -1
