@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <string_view>
 #include <system_error>
@@ -17,6 +18,8 @@
 #include "common/files.h"
 #include "common/rng.h"
 #include "crowds/agent.h"
+#include "crowds/crowd.h"
+#include "crowds/kinds.h"
 
 // How it works: the text is loaded into a yaml-cpp node tree; every map is read through
 // MapFields, which rejects unknown and duplicate keys up front, and every value through the
@@ -493,23 +496,33 @@ void ParseSensor(const Field& f, sim::CameraMount* cam, render::DepthSensorConfi
 struct PendingAgent {
   Field where;  ///< The id when given, else the agent's map (path "agents[i].id" either way).
   bool id_given = false;
-  std::optional<Eigen::Vector3f> shirt, trousers, skin;
+  std::optional<Eigen::Vector3f> shirt, trousers, skin, hair;
+  std::optional<int> pattern;
 };
+
+/// Clothing patterns by their names in the file (crowds::Appearance::pattern).
+constexpr std::array<std::pair<std::string_view, int>, 3> kPatterns{{
+    {"plain", 0}, {"checks", 1}, {"speckle", 2}}};
 
 void ParseAgents(const Field& f, std::vector<crowds::AgentSpec>* agents,
                  std::vector<PendingAgent>* pending) {
   std::map<int, size_t> index_of_id;
   const std::vector<Field> list = ToList(f, "agents");
   for (size_t i = 0; i < list.size(); ++i) {
-    const MapFields m(list[i], {"id", "kind", "path_m", "speed_mps", "start_time_s", "end",
-                                "height_m", "appearance"});
+    const MapFields m(list[i], {"id", "kind", "motion", "path_m", "speed_mps", "start_time_s",
+                                "end", "height_m", "second_height_m", "appearance"});
     crowds::AgentSpec a;
-    PendingAgent p{m.At("id"), m.Has("id"), {}, {}, {}};
+    PendingAgent p{m.At("id"), m.Has("id"), {}, {}, {}, {}, {}};
     a.id = static_cast<int>(i + 1);
     Read(m, "id", &a.id, IntRange{0, kMaxId});
     if (auto kf = m.Get("kind")) {
       a.kind = ToChoice<crowds::AgentKind>(*kf, &crowds::KindFromName, crowds::AllKindNames());
     }
+    if (auto mf = m.Get("motion")) {
+      a.motion = ToChoice<crowds::Motion>(*mf, &crowds::MotionFromName, "scripted, social_force");
+    }
+    // Stature defaults to the kind's mean (a child is not 1.75 m tall).
+    a.height_m = crowds::Profile(a.kind).height_mean_m;
     const std::optional<Field> path = m.Get("path_m");
     if (!path) list[i].Fail("path_m is required (a list of [x, y] points, one to stand still)");
     const std::vector<Field> points = ToList(*path, "[x, y] points");
@@ -524,7 +537,10 @@ void ParseAgents(const Field& f, std::vector<crowds::AgentSpec>* agents,
     Read(m, "speed_mps", &a.speed_mps, Closed(0, 3));
     Read(m, "start_time_s", &a.start_time_s, Closed(0, 3600));
     if (auto ef = m.Get("end")) {
-      a.end = ToChoice<crowds::PathEnd>(*ef, &crowds::PathEndFromName, "stop, loop, bounce");
+      a.end = ToChoice<crowds::PathEnd>(*ef, &crowds::PathEndFromName,
+                                        "stop, loop, bounce, leave");
+      if (a.end == crowds::PathEnd::kLeave && a.motion != crowds::Motion::kSocialForce)
+        ef->Fail("leave needs motion: social_force (a scripted agent cannot leave the scene)");
       if (a.end == crowds::PathEnd::kLoop && a.path_m.size() > 1 &&
           (a.path_m.back() - a.path_m.front()).norm() <= kSamePoint_m) {
         points.back().Fail(XY(a.path_m.back()) + " is the first point again: a loop closes "
@@ -532,11 +548,16 @@ void ParseAgents(const Field& f, std::vector<crowds::AgentSpec>* agents,
       }
     }
     Read(m, "height_m", &a.height_m, Closed(0.8, 2.3));
+    Read(m, "second_height_m", &a.second_height_m, Closed(0.8, 2.3));
+    if (m.Has("second_height_m") && a.kind != crowds::AgentKind::kPushWheelchair)
+      m.At("second_height_m").Fail("applies to kind push_wheelchair only (the seated person)");
     if (auto af = m.Get("appearance")) {
-      const MapFields ap(*af, {"shirt_rgb", "trousers_rgb", "skin_rgb"});
+      const MapFields ap(*af, {"shirt_rgb", "trousers_rgb", "skin_rgb", "hair_rgb", "pattern"});
       if (auto c = ap.Get("shirt_rgb")) p.shirt = ToRgb(*c);
       if (auto c = ap.Get("trousers_rgb")) p.trousers = ToRgb(*c);
       if (auto c = ap.Get("skin_rgb")) p.skin = ToRgb(*c);
+      if (auto c = ap.Get("hair_rgb")) p.hair = ToRgb(*c);
+      if (auto c = ap.Get("pattern")) p.pattern = ToChoice(*c, kPatterns);
     }
     const auto [it, fresh] = index_of_id.emplace(a.id, i);
     if (!fresh) {
@@ -631,6 +652,340 @@ void ParsePerception(const Field& f, Scenario* sc) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// The crowd: groups, events, flows, density control and the social force parameters.
+
+/// Where crowd problems found later (when the crowd is assembled) are reported.
+struct CrowdFields {
+  std::optional<Field> groups, events, flows, density;
+  std::vector<Field> event_elements, group_elements, flow_elements;
+  std::vector<bool> capacity_given;
+};
+
+bool InsideHall(const Eigen::Vector2d& p, const scenes::HallConfig& hall) {
+  return (p.array() >= hall.min_m.array()).all() && (p.array() <= hall.max_m.array()).all();
+}
+
+/// Clips a polygon to the hall's rectangle (Sutherland–Hodgman, one side at a time).
+std::vector<Eigen::Vector2d> ClipToHall(std::vector<Eigen::Vector2d> poly,
+                                        const scenes::HallConfig& hall) {
+  for (int axis = 0; axis < 2; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const double bound = side == 0 ? hall.min_m[axis] : hall.max_m[axis];
+      auto inside = [&](const Eigen::Vector2d& p) { return side == 0 ? p[axis] >= bound : p[axis] <= bound; };
+      std::vector<Eigen::Vector2d> out;
+      for (size_t i = 0; i < poly.size(); ++i) {
+        const Eigen::Vector2d &a = poly[i], &b = poly[(i + 1) % poly.size()];
+        if (inside(a)) out.push_back(a);
+        if (inside(a) != inside(b)) {
+          const double t = (bound - a[axis]) / (b[axis] - a[axis]);
+          out.push_back(a + t * (b - a));
+        }
+      }
+      poly = std::move(out);
+    }
+  return poly;
+}
+
+/// A region: {min_m, max_m}, {polygon_m} or, where allowed, {sensor_range_m} (the sensor's
+/// horizontal field of view on the floor out to that range, clipped to the hall).
+crowds::Region ToRegion(const Field& f, const std::string& name, const Scenario& sc,
+                        bool allow_sensor) {
+  std::initializer_list<std::string_view> keys_sensor = {"min_m", "max_m", "polygon_m", "sensor_range_m"};
+  std::initializer_list<std::string_view> keys = {"min_m", "max_m", "polygon_m"};
+  const MapFields m(f, allow_sensor ? keys_sensor : keys);
+  const int forms = (m.Has("min_m") || m.Has("max_m")) + m.Has("polygon_m") + m.Has("sensor_range_m");
+  if (forms != 1)
+    f.Fail(std::string("give exactly one of {min_m, max_m}, {polygon_m}") +
+           (allow_sensor ? " or {sensor_range_m}" : ""));
+  crowds::Region r;
+  r.name = name;
+  const scenes::HallConfig& hall = sc.world.hall;
+  if (m.Has("polygon_m")) {
+    const std::vector<Field> pts = ToList(*m.Get("polygon_m"), "[x, y] points");
+    if (pts.size() < 3) m.At("polygon_m").Fail("a polygon needs at least 3 points");
+    for (const Field& p : pts) {
+      r.polygon_m.push_back(ToXY(p));
+      if (!InsideHall(r.polygon_m.back(), hall))
+        p.Fail(XY(r.polygon_m.back()) + " lies outside the hall " + XY(hall.min_m) + " to " + XY(hall.max_m));
+    }
+    if (r.Area_m2() < 1e-3) m.At("polygon_m").Fail("the polygon has no area");
+  } else if (m.Has("sensor_range_m")) {
+    const double range = ToDouble(*m.Get("sensor_range_m"), OpenClosed(0, 50));
+    const sim::CameraMount& cam = sc.world.camera;
+    const double half_h = std::atan(std::tan(0.5 * cam.fovy_deg * M_PI / 180.0) * cam.width_px /
+                                    cam.height_px);
+    const double yaw = cam.yaw_deg * M_PI / 180.0;
+    r.polygon_m.push_back(cam.position_m);
+    for (int k = 0; k <= 8; ++k) {
+      const double a = yaw - half_h + 2.0 * half_h * k / 8.0;
+      r.polygon_m.push_back(cam.position_m + range * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+    r.polygon_m = ClipToHall(r.polygon_m, hall);
+  } else {
+    const Eigen::Vector2d lo = m.Has("min_m") ? ToXY(*m.Get("min_m")) : hall.min_m;
+    const Eigen::Vector2d hi = m.Has("max_m") ? ToXY(*m.Get("max_m")) : hall.max_m;
+    if (!((hi - lo).array() > 0.0).all())
+      m.At("max_m").Fail("max_m must exceed min_m in x and y (min_m " + XY(lo) + ", max_m " + XY(hi) + ")");
+    if (!InsideHall(lo, hall) || !InsideHall(hi, hall))
+      f.Fail("the box " + XY(lo) + " to " + XY(hi) + " leaves the hall " + XY(hall.min_m) + " to " + XY(hall.max_m));
+    r = crowds::Region::Box(name, lo, hi);
+  }
+  return r;
+}
+
+std::vector<Eigen::Vector2d> ToRoute(const Field& f, const scenes::HallConfig& hall) {
+  std::vector<Eigen::Vector2d> route;
+  for (const Field& p : ToList(f, "[x, y] points")) {
+    route.push_back(ToXY(p));
+    if (!InsideHall(route.back(), hall))
+      p.Fail(XY(route.back()) + " lies outside the hall " + XY(hall.min_m) + " to " + XY(hall.max_m));
+  }
+  return route;
+}
+
+std::vector<int> ToIds(const Field& f) {
+  std::vector<int> ids;
+  for (const Field& e : ToList(f, "agent ids")) ids.push_back(ToIntValue(e, IntRange{0, kMaxId}));
+  return ids;
+}
+
+constexpr IntRange kGroupIds{0, 9999};  // flows number their groups from 10000
+
+void ParseGroups(const Field& f, Scenario* sc, CrowdFields* cf) {
+  for (const Field& el : ToList(f, "groups {id, agents}")) {
+    const MapFields m(el, {"id", "agents"});
+    crowds::GroupSpec g;
+    if (!m.Has("id")) el.Fail("id is required");
+    g.id = ToIntValue(*m.Get("id"), kGroupIds);
+    if (!m.Has("agents")) el.Fail("agents is required (two or more agent ids)");
+    g.agent_ids = ToIds(*m.Get("agents"));
+    sc->world.crowd.groups.push_back(g);
+    cf->group_elements.push_back(el);
+  }
+}
+
+void ParseEvents(const Field& f, Scenario* sc, CrowdFields* cf) {
+  static const std::map<std::string, std::vector<std::string_view>> kKeys = {
+      {"split", {"group", "agents", "new_group", "route_m"}},
+      {"merge", {"group", "absorb"}},
+      {"stop", {"agent", "duration_s"}},
+      {"join", {"agent", "group"}}};
+  for (const Field& el : ToList(f, "events {time_s, type, …}")) {
+    const MapFields m(el, {"time_s", "type", "group", "agents", "new_group", "route_m", "absorb",
+                           "agent", "duration_s"});
+    crowds::CrowdEvent e;
+    if (!m.Has("time_s")) el.Fail("time_s is required");
+    e.time_s = ToDouble(*m.Get("time_s"), Closed(0, 3600));
+    if (!m.Has("type")) el.Fail("type is required (split, merge, stop, join)");
+    const std::string type = ToString(*m.Get("type"));
+    auto it = kKeys.find(type);
+    if (it == kKeys.end())
+      m.At("type").Fail("unknown value \"" + type + "\" (allowed: split, merge, stop, join)");
+    for (std::string_view key : {"group", "agents", "new_group", "route_m", "absorb", "agent", "duration_s"})
+      if (m.Has(key) && std::find(it->second.begin(), it->second.end(), key) == it->second.end())
+        m.At(key).Fail("does not apply to a " + type + " event (keys: time_s, type, " + Join(it->second) + ")");
+    auto need = [&](std::string_view key) {
+      if (!m.Has(key)) el.Fail("a " + type + " event needs " + std::string(key));
+      return *m.Get(key);
+    };
+    if (type == "split") {
+      e.type = crowds::CrowdEvent::Type::kSplit;
+      e.group = ToIntValue(need("group"), kGroupIds);
+      e.agent_ids = ToIds(need("agents"));
+      if (e.agent_ids.empty()) m.At("agents").Fail("name at least one agent that leaves");
+      if (m.Has("new_group")) e.other_group = ToIntValue(*m.Get("new_group"), kGroupIds);
+      if (m.Has("route_m")) e.route_m = ToRoute(*m.Get("route_m"), sc->world.hall);
+    } else if (type == "merge") {
+      e.type = crowds::CrowdEvent::Type::kMerge;
+      e.group = ToIntValue(need("group"), kGroupIds);
+      e.other_group = ToIntValue(need("absorb"), kGroupIds);
+    } else if (type == "stop") {
+      e.type = crowds::CrowdEvent::Type::kStop;
+      e.agent_ids = {ToIntValue(need("agent"), IntRange{0, kMaxId})};
+      Read(m, "duration_s", &e.duration_s, Closed(0, 3600));
+    } else {
+      e.type = crowds::CrowdEvent::Type::kJoin;
+      e.agent_ids = {ToIntValue(need("agent"), IntRange{0, kMaxId})};
+      e.group = ToIntValue(need("group"), kGroupIds);
+    }
+    sc->world.crowd.events.push_back(e);
+    cf->event_elements.push_back(el);
+  }
+}
+
+void ParseFlows(const Field& f, Scenario* sc, CrowdFields* cf) {
+  for (const Field& el : ToList(f, "flows {name, source, sink, …}")) {
+    const MapFields m(el, {"name", "source", "sink", "via_m", "rate_pps", "start_s", "stop_s",
+                           "kinds", "group_share", "group_sizes", "capacity"});
+    crowds::FlowSpec fl;
+    if (!m.Has("name")) el.Fail("name is required");
+    fl.name = ToString(*m.Get("name"));
+    if (fl.name.empty()) m.At("name").Fail("must not be empty");
+    for (const crowds::FlowSpec& other : sc->world.crowd.flows)
+      if (other.name == fl.name) m.At("name").Fail("flow \"" + fl.name + "\" is given twice");
+    if (!m.Has("source") || !m.Has("sink")) el.Fail("source and sink are required (regions)");
+    fl.source = ToRegion(*m.Get("source"), fl.name + ".source", *sc, false);
+    fl.sink = ToRegion(*m.Get("sink"), fl.name + ".sink", *sc, false);
+    if (auto v = m.Get("via_m")) fl.via_m = ToRoute(*v, sc->world.hall);
+    Read(m, "rate_pps", &fl.rate_pps, Closed(0, 50));
+    Read(m, "start_s", &fl.start_s, Closed(0, 3600));
+    Read(m, "stop_s", &fl.stop_s, Closed(0, 1e9));
+    if (auto kf = m.Get("kinds")) {
+      fl.kind_weights.fill(0.0);
+      const std::string allowed = "person, child, wheelchair, push_wheelchair, crutches, walking_frame";
+      if (!kf->node().IsMap()) kf->Fail("expected a map of kind: weight (" + allowed + "), got " + Describe(kf->node()));
+      for (auto it = kf->node().begin(); it != kf->node().end(); ++it) {
+        const std::string name = it->first.Scalar();
+        const Field wf(kf->source(), it->second, kf->path() + "." + name,
+                       it->second.Mark().is_null() ? kf->mark() : it->second.Mark());
+        const std::optional<crowds::AgentKind> kind = crowds::KindFromName(name);
+        if (!kind || *kind == crowds::AgentKind::kStanding)
+          Field(kf->source(), it->first, kf->path() + "." + name, it->first.Mark())
+              .Fail("unknown kind (allowed: " + allowed + ")");
+        fl.kind_weights[static_cast<int>(*kind)] = ToDouble(wf, Closed(0, 1e6));
+      }
+      double total = 0;
+      for (double w : fl.kind_weights) total += w;
+      if (total <= 0) kf->Fail("needs at least one kind with a positive weight");
+    }
+    Read(m, "group_share", &fl.group_share, Closed(0, 0.95));
+    if (auto gf = m.Get("group_sizes")) {
+      const std::vector<double> w = ToNumbers(*gf, 5, "weights of group sizes 2 to 6", Closed(0, 1e6));
+      std::copy(w.begin(), w.end(), fl.group_size_weights.begin());
+      if (std::accumulate(w.begin(), w.end(), 0.0) <= 0) gf->Fail("needs a positive weight");
+    }
+    Read(m, "capacity", &fl.capacity, IntRange{1, 5000});
+    CheckLess(m, "start_s", fl.start_s, "stop_s", fl.stop_s);
+    cf->capacity_given.push_back(m.Has("capacity"));
+    cf->flow_elements.push_back(el);
+    sc->world.crowd.flows.push_back(std::move(fl));
+  }
+}
+
+void ParseDensity(const Field& f, Scenario* sc) {
+  for (const Field& el : ToList(f, "density regions {name, region, target_ppm2, flows}")) {
+    const MapFields m(el, {"name", "region", "target_ppm2", "flows", "prefill"});
+    crowds::DensityControl d;
+    const std::string name = m.Has("name") ? ToString(*m.Get("name")) : "density" + std::to_string(sc->world.crowd.density.size());
+    if (!m.Has("region")) el.Fail("region is required");
+    d.region = ToRegion(*m.Get("region"), name, *sc, true);
+    if (d.region.polygon_m.size() < 3 || d.region.Area_m2() < 0.1)
+      m.At("region").Fail("the region has (almost) no floor inside the hall");
+    if (!m.Has("target_ppm2"))
+      el.Fail("target_ppm2 is required (persons per square metre, or a ramp [[t_s, ppm2], …])");
+    const Field tf = *m.Get("target_ppm2");
+    if (tf.node().IsSequence()) {
+      for (const Field& pf : ToList(tf, "[t_s, ppm2] points")) {
+        const std::vector<double> v = ToNumbers(pf, 2, "[t_s, ppm2]", Closed(0, 3600));
+        if (v[1] <= 0 || v[1] > 3) pf.Fail(Num(v[1]) + " persons/m² is out of range (0, 3]");
+        if (!d.schedule.empty() && v[0] <= d.schedule.back().first)
+          pf.Fail("times must increase along the ramp");
+        d.schedule.emplace_back(v[0], v[1]);
+      }
+      if (d.schedule.empty()) tf.Fail("a ramp needs at least one [t_s, ppm2] point");
+      d.target_ppm2 = d.schedule.front().second;
+    } else {
+      d.target_ppm2 = ToDouble(tf, OpenClosed(0, 3));
+    }
+    if (!m.Has("flows")) el.Fail("flows is required (the names of the flows that feed it)");
+    for (const Field& nf : ToList(*m.Get("flows"), "flow names")) {
+      const std::string fname = ToString(nf);
+      const auto& flows = sc->world.crowd.flows;
+      if (std::none_of(flows.begin(), flows.end(), [&](const crowds::FlowSpec& x) { return x.name == fname; })) {
+        std::vector<std::string> names;
+        for (const auto& x : flows) names.push_back(x.name);
+        nf.Fail("no flow is called \"" + fname + "\" (flows: " + (names.empty() ? "none" : Join(names)) + ")");
+      }
+      d.flows.push_back(fname);
+    }
+    if (d.flows.empty()) m.At("flows").Fail("name at least one flow");
+    Read(m, "prefill", &d.prefill);
+    sc->world.crowd.density.push_back(std::move(d));
+  }
+}
+
+void ParseCrowd(const Field& f, crowds::CrowdConfig* c) {
+  const MapFields m(f, {"substep_s", "projection_iterations", "social_force"});
+  Read(m, "substep_s", &c->substep_s, Closed(0.001, 0.1));
+  Read(m, "projection_iterations", &c->projection_iterations, IntRange{0, 50});
+  if (auto sf = m.Get("social_force")) {
+    const MapFields s(*sf, {"relaxation_time_s", "agent_strength_m2ps2", "agent_range_m",
+                            "step_time_s", "obstacle_strength_m2ps2", "obstacle_range_m",
+                            "view_angle_deg", "out_of_view_weight", "max_speed_factor",
+                            "group_gaze", "group_attraction", "group_repulsion",
+                            "group_vision_deg", "group_safety_gap_m", "reference_radius_m",
+                            "fluctuation_mps2", "keep_right_mps2"});
+    crowds::SocialForceParams& p = c->social_force;
+    Read(s, "relaxation_time_s", &p.relaxation_time_s, OpenClosed(0, 10));
+    Read(s, "agent_strength_m2ps2", &p.agent_strength_m2ps2, Closed(0, 100));
+    Read(s, "agent_range_m", &p.agent_range_m, OpenClosed(0, 5));
+    Read(s, "step_time_s", &p.step_time_s, Closed(0, 10));
+    Read(s, "obstacle_strength_m2ps2", &p.obstacle_strength_m2ps2, Closed(0, 1000));
+    Read(s, "obstacle_range_m", &p.obstacle_range_m, OpenClosed(0, 5));
+    Read(s, "view_angle_deg", &p.view_angle_deg, Closed(0, 360));
+    Read(s, "out_of_view_weight", &p.out_of_view_weight, Closed(0, 1));
+    Read(s, "max_speed_factor", &p.max_speed_factor, Closed(1, 3));
+    Read(s, "group_gaze", &p.group_gaze, Closed(0, 100));
+    Read(s, "group_attraction", &p.group_attraction, Closed(0, 100));
+    Read(s, "group_repulsion", &p.group_repulsion, Closed(0, 100));
+    Read(s, "group_vision_deg", &p.group_vision_deg, Closed(0, 180));
+    Read(s, "group_safety_gap_m", &p.group_safety_gap_m, Closed(0, 2));
+    Read(s, "reference_radius_m", &p.reference_radius_m, Closed(0, 1));
+    Read(s, "fluctuation_mps2", &p.fluctuation_mps2, Closed(0, 10));
+    Read(s, "keep_right_mps2", &p.keep_right_mps2, Closed(0, 10));
+  }
+}
+
+/// Bodies for the flows, ids for their arrivals, and a trial assembly of the crowd so that
+/// inconsistent groups and events are reported at their place in the file.
+void FinishCrowd(Scenario* sc, const CrowdFields& cf, const Field& top) {
+  crowds::CrowdConfig& c = sc->world.crowd;
+  int max_id = 0;
+  for (const crowds::AgentSpec& a : sc->world.agents) max_id = std::max(max_id, a.id);
+  c.first_arrival_id = std::max(1000, (max_id / 1000 + 1) * 1000);
+  sc->world.crowd_seed = StreamSeed(sc->seed, "crowd");
+  for (size_t f = 0; f < c.flows.size(); ++f) {
+    crowds::FlowSpec& fl = c.flows[f];
+    if (!cf.capacity_given[f]) {
+      // Enough bodies for everyone on the way: a controlled flow fills its share of the region
+      // and the walk to and from it; a Poisson flow holds rate × transit time.
+      double need = 0;
+      for (const crowds::DensityControl& d : c.density)
+        if (std::count(d.flows.begin(), d.flows.end(), fl.name))
+        {
+          double peak = d.target_ppm2;
+          for (const auto& [t, ppm2] : d.schedule) peak = std::max(peak, ppm2);
+          need += 2.5 * peak * d.region.Area_m2() / d.flows.size();
+        }
+      double length = 0;
+      Eigen::Vector2d at = fl.source.Centroid();
+      for (const auto& v : fl.via_m) length += (v - at).norm(), at = v;
+      length += (fl.sink.Centroid() - at).norm();
+      need += 1.5 * fl.rate_pps * length / 0.7;  // walking at ≥ 0.7 m/s
+      fl.capacity = std::clamp(static_cast<int>(std::ceil(need)) + 8, 8, 5000);
+    }
+    std::vector<crowds::AgentSpec> pool = crowds::FlowPoolSpecs(
+        fl, static_cast<int>(kMaxId + 1 + sc->world.agents.size()),
+        StreamSeed(sc->seed, "flow.bodies." + fl.name));
+    for (auto& s : pool) s.pool_flow = static_cast<int>(f);
+    sc->world.agents.insert(sc->world.agents.end(), pool.begin(), pool.end());
+  }
+  try {
+    crowds::Crowd trial(sc->world.agents, c, sc->world.crowd_seed);
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    size_t k = 0;
+    if (std::sscanf(msg.c_str(), "events[%zu]", &k) == 1 && k < cf.event_elements.size())
+      cf.event_elements[k].Fail(msg.substr(msg.find(':') + 2));
+    int g = 0;
+    if (std::sscanf(msg.c_str(), "group %d", &g) == 1)
+      for (size_t i = 0; i < c.groups.size(); ++i)
+        if (c.groups[i].id == g) cf.group_elements[i].Fail(msg);
+    top.Fail(msg);
+  }
+}
+
 /// Everything derived from the seed, once the whole file is read.
 void Finish(Scenario* sc, const std::vector<PendingAgent>& pending,
             const std::optional<Field>& spawner_where) {
@@ -643,6 +998,9 @@ void Finish(Scenario* sc, const std::vector<PendingAgent>& pending,
     if (pending[i].shirt) a.appearance.shirt_rgb = *pending[i].shirt;
     if (pending[i].trousers) a.appearance.trousers_rgb = *pending[i].trousers;
     if (pending[i].skin) a.appearance.skin_rgb = *pending[i].skin;
+    if (pending[i].hair) a.appearance.hair_rgb = *pending[i].hair;
+    if (pending[i].pattern) a.appearance.pattern = *pending[i].pattern;
+    a.second_appearance = crowds::RandomAppearance(rng);
   }
   const crowds::SpawnerConfig& s = sc->spawner;
   if (s.count <= 0 || !spawner_where) return;
@@ -666,8 +1024,8 @@ Scenario ParseDocument(const YAML::Node& root, const std::string* source) {
   sc.source = *source;
   const Field top(source, root, "", root.Mark().is_null() ? YAML::Mark() : root.Mark());
   const MapFields m(top, {"name", "seed", "duration_s", "frame_rate_hz", "scene", "sensor",
-                          "agents", "spawner", "render", "perception", "scoring", "outputs",
-                          "ground_truth"});
+                          "agents", "spawner", "groups", "events", "flows", "density", "crowd",
+                          "render", "perception", "scoring", "outputs", "ground_truth"});
   if (auto f = m.Get("name")) {
     sc.name = ToString(*f);
     if (sc.name.empty()) f->Fail("must not be empty");
@@ -685,6 +1043,12 @@ Scenario ParseDocument(const YAML::Node& root, const std::string* source) {
   if (auto f = m.Get("agents")) ParseAgents(*f, &sc.world.agents, &pending);
   std::optional<Field> spawner_where;
   if (auto f = m.Get("spawner")) spawner_where = ParseSpawner(*f, &sc.spawner);
+  CrowdFields crowd_fields;
+  if (auto f = m.Get("groups")) ParseGroups(*f, &sc, &crowd_fields);
+  if (auto f = m.Get("events")) ParseEvents(*f, &sc, &crowd_fields);
+  if (auto f = m.Get("flows")) ParseFlows(*f, &sc, &crowd_fields);
+  if (auto f = m.Get("density")) ParseDensity(*f, &sc);
+  if (auto f = m.Get("crowd")) ParseCrowd(*f, &sc.world.crowd);
   if (auto f = m.Get("render")) {
     const MapFields r(*f, {"offsamples", "numslices", "numstacks"});
     Read(r, "offsamples", &sc.world.quality.offsamples, IntRange{0, 16});
@@ -709,6 +1073,7 @@ Scenario ParseDocument(const YAML::Node& root, const std::string* source) {
     Read(g, "visibility", &sc.visibility);
   }
   Finish(&sc, pending, spawner_where);
+  FinishCrowd(&sc, crowd_fields, top);
   return sc;
 }
 

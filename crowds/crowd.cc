@@ -88,6 +88,17 @@ Region Region::Box(std::string name, const Eigen::Vector2d& lo, const Eigen::Vec
   return Region{std::move(name), {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}}};
 }
 
+double DensityControl::TargetAt(double t_s) const {
+  if (schedule.empty()) return target_ppm2;
+  if (t_s <= schedule.front().first) return schedule.front().second;
+  for (size_t i = 1; i < schedule.size(); ++i)
+    if (t_s <= schedule[i].first) {
+      const auto &a = schedule[i - 1], &b = schedule[i];
+      return a.second + (b.second - a.second) * (t_s - a.first) / (b.first - a.first);
+    }
+  return schedule.back().second;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Pools
 
@@ -196,6 +207,8 @@ struct Crowd::Impl {
     double bound_r = 0.3;
     const KindProfile* profile = nullptr;
     Eigen::Vector2d accel{0, 0};
+    double arrival_s = 0.0;     // when a flow placed it
+    uint32_t entered = 0;       // bit d: has been inside density region d
   };
   struct Flow {
     Rng rng{1};
@@ -216,7 +229,6 @@ struct Crowd::Impl {
   std::vector<size_t> event_order;
   size_t next_event = 0;
   std::vector<Flow> flows;
-  std::vector<double> last_release_s;  // per density controller
   int next_arrival_id = 0;
   int next_flow_group_id = 0;
   SpatialGrid grid;
@@ -407,7 +419,6 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
   }
   for (int i = static_cast<int>(specs_.size()) - 1; i >= 0; --i)
     if (m.agents[i].flow >= 0) m.flows[m.agents[i].flow].free[specs_[i].kind].push_back(i);
-  m.last_release_s.assign(c.density.size(), -kInf);
   for (const DensityControl& d : c.density) {
     CB_CHECK(d.region.polygon_m.size() >= 3 && d.region.Area_m2() > 0.0,
              "density region " << d.region.name << " has no area");
@@ -436,14 +447,18 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
     if (!dc.prefill) continue;
     Rng rng(StreamSeed(seed, "crowd.prefill." + dc.region.name));
     int failures = 0, turn = 0;
-    while (Density(dc.region) < dc.target_ppm2 && failures < 400) {
+    while (Density(dc.region) < dc.TargetAt(0.0) && failures < 2000) {
       const int f = static_cast<int>(
           std::find_if(c.flows.begin(), c.flows.end(),
                        [&](const FlowSpec& fl) { return fl.name == dc.flows[turn % dc.flows.size()]; }) -
           c.flows.begin());
       ++turn;
       // Prefill parties are drawn like the flow's arrivals.
-      if (!PlaceParty(f, DrawParty(c.flows[f], rng), &dc.region, rng)) ++failures;
+      // A party that finds no room is tried again as one person (a line of six needs a gap
+      // three metres wide).
+      const std::vector<AgentKind> party = DrawParty(c.flows[f], rng);
+      if (!PlaceParty(f, party, &dc.region, rng) && !PlaceParty(f, {party[0]}, &dc.region, rng))
+        ++failures;
     }
   }
   for (size_t i = 0; i < states_.size(); ++i) {
@@ -705,6 +720,8 @@ bool Crowd::PlaceParty(int flow, const std::vector<AgentKind>& kinds, const Regi
       a.end = PathEnd::kLeave;
       a.sink = fs.sink;
       a.has_sink = true;
+      a.arrival_s = time_s_;
+      a.entered = 0;
       AgentState& st = states_[b];
       st = AgentState{};
       st.id = m.next_arrival_id++;
@@ -735,29 +752,53 @@ void Crowd::RunFlows(double h) {
       fl.next_arrival_s += -std::log(1.0 - fl.rng.Uniform()) / party_rate;
     }
   }
-  // Density control: one party at a time, at most one every 0.2 s per region.
+  // Density control: parties are released while the region (with those on their way to it)
+  // holds fewer than the target; each fed flow keeps at most kMaxWaiting persons queued.
+  constexpr double kMaxWaiting = 8.0;
+  constexpr double kTransitWeight = 0.25;
   for (size_t d = 0; d < c.density.size(); ++d) {
     const DensityControl& dc = c.density[d];
-    if (time_s_ - m.last_release_s[d] < 0.2) continue;
-    double pending_persons = 0.0;
+    double queued = 0.0;  // persons waiting at the fed flows' sources
+    std::vector<int> fed;
     for (const std::string& name : dc.flows)
       for (size_t f = 0; f < c.flows.size(); ++f)
-        if (c.flows[f].name == name)
+        if (c.flows[f].name == name) {
+          fed.push_back(static_cast<int>(f));
           for (const auto& p : m.flows[f].pending)
-            for (AgentKind k : p.kinds) pending_persons += Profile(k).persons;
-    const double missing = dc.target_ppm2 * dc.region.Area_m2() -
-                           Density(dc.region) * dc.region.Area_m2() - pending_persons;
-    if (missing <= 0.0) continue;
-    // The flow with the fewest waiting parties gets it (file order breaks ties).
-    int best = -1;
-    for (const std::string& name : dc.flows)
-      for (size_t f = 0; f < c.flows.size(); ++f)
-        if (c.flows[f].name == name && time_s_ >= c.flows[f].start_s && time_s_ <= c.flows[f].stop_s &&
-            (best < 0 || m.flows[f].pending.size() < m.flows[best].pending.size()))
-          best = static_cast<int>(f);
-    if (best < 0) continue;
-    m.flows[best].pending.push_back({DrawParty(c.flows[best], m.flows[best].rng)});
-    m.last_release_s[d] = time_s_;
+            for (AgentKind k : p.kinds) queued += Profile(k).persons;
+        }
+    // People on their way count as if there: released from a fed flow, not yet in the region,
+    // and not overdue (twice the walk from their source at 0.7 m/s, + 5 s).
+    double upstream = 0.0;
+    for (size_t i = 0; i < states_.size(); ++i) {
+      const Impl::Agent& a = m.agents[i];
+      if (!states_[i].active || a.flow < 0 || (a.entered >> d & 1u) ||
+          std::find(fed.begin(), fed.end(), a.flow) == fed.end())
+        continue;
+      const double walk_s =
+          (dc.region.Centroid() - c.flows[a.flow].source.Centroid()).norm() / 0.7;
+      if (time_s_ - a.arrival_s < 2.0 * walk_s + 5.0) upstream += Profile(states_[i].kind).persons;
+    }
+    // Those waiting or on their way count a quarter: at full weight the region settles below
+    // the target by what is in transit (a queue forms at its entrance when it is dense); a
+    // quarter bounds the overshoot at a quarter of the transit.
+    double missing = dc.TargetAt(time_s_) * dc.region.Area_m2() -
+                     Density(dc.region) * dc.region.Area_m2() - kTransitWeight * (queued + upstream);
+    while (missing > 0.0) {
+      // The flow with the fewest persons waiting gets the next party (file order breaks ties).
+      int best = -1;
+      double best_waiting = kMaxWaiting;
+      for (int f : fed) {
+        if (time_s_ < c.flows[f].start_s || time_s_ > c.flows[f].stop_s) continue;
+        double waiting = 0.0;
+        for (const auto& p : m.flows[f].pending)
+          for (AgentKind k : p.kinds) waiting += Profile(k).persons;
+        if (waiting < best_waiting) best = f, best_waiting = waiting;
+      }
+      if (best < 0) break;
+      m.flows[best].pending.push_back({DrawParty(c.flows[best], m.flows[best].rng)});
+      for (AgentKind k : m.flows[best].pending.back().kinds) missing -= Profile(k).persons;
+    }
   }
   // Waiting parties enter as soon as there is room at the source (first come, first served).
   (void)h;
@@ -909,6 +950,19 @@ void Crowd::Integrate(double h) {
     if (speed > cap) st.v_W *= cap / speed;
     a.accel = st.p_W;  // remember the start of the step (for the velocity after projection)
     st.p_W += st.v_W * h;
+    // Heading follows the velocity once it is clear of jitter, at most turn_rate per second;
+    // turned before the contact projection so that turning footprints do not overlap.
+    const double speed_now = st.v_W.norm();
+    double target = st.heading_rad;
+    if (speed_now > 0.15) {
+      target = std::atan2(st.v_W.y(), st.v_W.x());
+    } else if (!a.standing && a.stop_until <= time_s_ && a.waypoint < a.route.size()) {
+      const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
+      if (to.norm() > 0.3) target = std::atan2(to.y(), to.x());
+    }
+    const double turn = std::clamp(WrapAngle(target - st.heading_rad),
+                                   -a.profile->turn_rate_radps * h, a.profile->turn_rate_radps * h);
+    st.heading_rad = WrapAngle(st.heading_rad + turn);
   }
   ++substeps_done_;
   last_h_ = h;
@@ -981,18 +1035,6 @@ void Crowd::Project() {
     st.speed_mps = st.v_W.norm();
     const Eigen::Vector2d forward(std::cos(st.heading_rad), std::sin(st.heading_rad));
     st.odometer_m += step.dot(forward);
-    // Heading follows the velocity once it is clear of jitter, at most turn_rate per second.
-    double target = st.heading_rad;
-    if (st.speed_mps > 0.15) {
-      target = std::atan2(st.v_W.y(), st.v_W.x());
-    } else if (!a.standing && a.stop_until <= time_s_ && a.waypoint < a.route.size()) {
-      const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
-      if (to.norm() > 0.3) target = std::atan2(to.y(), to.x());
-    }
-    const double turn = std::clamp(WrapAngle(target - st.heading_rad),
-                                   -a.profile->turn_rate_radps * last_h_,
-                                   a.profile->turn_rate_radps * last_h_);
-    st.heading_rad = WrapAngle(st.heading_rad + turn);
     st.gait_phase_rad =
         2.0 * M_PI * (st.odometer_m / GaitCycleLength(specs_[i]) -
                       std::floor(st.odometer_m / GaitCycleLength(specs_[i])));
@@ -1006,6 +1048,8 @@ void Crowd::FollowRoutes() {
     Impl::Agent& a = m.agents[i];
     AgentState& st = states_[i];
     if (!a.social || !st.active || a.standing || a.route.empty()) continue;
+    for (size_t d = 0; d < m.config.density.size() && d < 32; ++d)
+      if (m.config.density[d].region.Contains(st.p_W)) a.entered |= 1u << d;
     if (a.stop_until > 0.0 && a.stop_until <= time_s_) a.stop_until = -1.0;  // resumes
     if (a.has_sink && a.waypoint + 1 == a.route.size() && a.sink.Contains(st.p_W)) {
       Deactivate(static_cast<int>(i));
@@ -1043,6 +1087,17 @@ std::vector<std::pair<Eigen::Vector2d, double>> Crowd::FootprintDiscs(int index)
   ForEachDisc(impl_->agents[index].discs, states_[index].p_W, states_[index].heading_rad,
               [&](const Eigen::Vector2d& q, double r) { out.emplace_back(q, r); });
   return out;
+}
+
+std::optional<Eigen::Vector2d> Crowd::Goal(int index) const {
+  const Impl::Agent& a = impl_->agents[index];
+  if (!a.social || !states_[index].active || a.standing || a.stop_until > time_s_ ||
+      a.waypoint >= a.route.size())
+    return std::nullopt;
+  const bool last = a.waypoint + 1 == a.route.size();
+  if (last && a.end == PathEnd::kStop && (a.route.back() - states_[index].p_W).norm() < kGoalReach_m)
+    return std::nullopt;
+  return a.route[a.waypoint];
 }
 
 FootprintOverlap Crowd::Overlap() const {

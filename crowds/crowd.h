@@ -22,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,10 @@ struct DensityControl {
   double target_ppm2 = 1.0;
   std::vector<std::string> flows;
   bool prefill = true;
+  /// Optional ramp: (time s, persons/m²) points, linear in between, held outside; replaces
+  /// target_ppm2 when given.
+  std::vector<std::pair<double, double>> schedule;
+  double TargetAt(double t_s) const;
 };
 
 struct GroupSpec {
@@ -152,7 +157,7 @@ struct CrowdConfig {
   std::vector<FlowSpec> flows;
   std::vector<DensityControl> density;
   double substep_s = 0.02;  ///< Longest integration step (s).
-  int projection_iterations = 6;
+  int projection_iterations = 10;
   int first_arrival_id = 100000;   ///< Ids of people arriving from flows.
   int first_flow_group_id = 10000; ///< Group ids of parties arriving from flows.
 };
@@ -184,6 +189,9 @@ class Crowd final : public MotionModel {
   /// World-frame footprint discs of agent `index` now (centre, radius).
   std::vector<std::pair<Eigen::Vector2d, double>> FootprintDiscs(int index) const;
   const std::vector<AgentSpec>& specs() const { return specs_; }
+  /// Where agent `index` is heading now (its current waypoint), or nullopt when it holds a
+  /// spot (standing, stopped, arrived) or is scripted.
+  std::optional<Eigen::Vector2d> Goal(int index) const;
 
  private:
   struct Impl;

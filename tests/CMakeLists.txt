@@ -11,3 +11,5 @@ crowdbench_add_test(scenario_runs_test SOURCES scenarios/scenario_runs_test.cc D
 crowdbench_add_test(euclidean_clusters_test SOURCES perception/euclidean_clusters_test.cc
                     DEPS crowdbench::perception)
 crowdbench_add_test(crowd_test SOURCES crowds/crowd_test.cc DEPS crowdbench::crowds)
+crowdbench_add_test(crowd_scenario_test SOURCES crowds/crowd_scenario_test.cc DEPS crowdbench::apps
+                    LABEL scenario)

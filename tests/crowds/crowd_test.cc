@@ -225,7 +225,11 @@ std::vector<AgentState> RunFlow(uint64_t seed) {
   f.kind_weights = {6, 1, 0, 1, 1, 1, 1};
   f.capacity = 80;
   config.flows = {f};
-  config.density.push_back({Region::Box("middle", {6, 1}, {14, 7}), 1.0, {"platform"}, true});
+  DensityControl density;
+  density.region = Region::Box("middle", {6, 1}, {14, 7});
+  density.target_ppm2 = 1.0;
+  density.flows = {"platform"};
+  config.density.push_back(density);
   std::vector<AgentSpec> specs = FlowPoolSpecs(f, 1000, 5);
   for (auto& s : specs) s.pool_flow = 0;
   Crowd crowd(specs, config, seed);

@@ -1,0 +1,106 @@
+// Crowds from scenario files, moved by the world as in a run (no rendering).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+
+#include "apps/scenario.h"
+#include "common/stats.h"
+#include "sim/world.h"
+
+namespace crowdbench {
+namespace {
+
+TEST(CrowdScenarioTest, DenseCorridorHoldsDensityWithoutOverlapOrFreezing) {
+  const apps::Scenario sc = apps::LoadScenarioFile("tests/data/scenarios/dense_corridor.yaml");
+  sim::World world(sc.world);
+  const crowds::Region& region = sc.world.crowd.density[0].region;
+  const double dt = 0.1;
+  const int steps = 300;  // 30 s
+  double max_overlap = 0.0;
+  int overlap_pairs = 0;
+  std::vector<double> density;
+  // Per agent id: positions over time, and whether its way was free (no body within 1 m ahead).
+  struct Sample {
+    double t;
+    Eigen::Vector2d p;
+    bool goal, free;
+  };
+  std::map<int, std::vector<Sample>> samples;
+  for (int k = 1; k <= steps; ++k) {
+    world.Advance(dt);
+    const crowds::Crowd& crowd = world.crowd();
+    const crowds::FootprintOverlap o = crowd.Overlap();
+    max_overlap = std::max(max_overlap, o.max_depth_m);
+    overlap_pairs = std::max(overlap_pairs, o.pairs);
+    if (k * dt >= 5.0) density.push_back(crowd.Density(region));
+    if (getenv("CROWD_DEBUG") && k % 20 == 0) {
+      int active = 0;
+      for (auto& s : crowd.states()) active += s.active;
+      std::printf("t %.1f density %.2f active %d/%zu overlap %.4f pairs %d\n", k * dt,
+                  crowd.Density(region), active, crowd.states().size(), o.max_depth_m, o.pairs);
+    }
+    const auto& st = crowd.states();
+    for (size_t i = 0; i < st.size(); ++i) {
+      if (!st[i].active) continue;
+      const auto goal = crowd.Goal(static_cast<int>(i));
+      bool free = true;
+      if (goal) {
+        const Eigen::Vector2d e = (*goal - st[i].p_W).normalized();
+        for (const auto& [qi, ri] : crowd.FootprintDiscs(static_cast<int>(i)))
+          for (size_t j = 0; j < st.size() && free; ++j) {
+            if (j == i || !st[j].active) continue;
+            for (const auto& [qj, rj] : crowd.FootprintDiscs(static_cast<int>(j))) {
+              const Eigen::Vector2d d = qj - qi;
+              if (d.dot(e) > 0 && d.norm() - ri - rj < 1.0 &&
+                  std::abs(d.x() * e.y() - d.y() * e.x()) < ri + rj + 0.3)
+                free = false;
+            }
+          }
+        // Walls and pillars ahead block the way too (a goal point behind a corner).
+      }
+      samples[st[i].id].push_back({k * dt, st[i].p_W, goal.has_value(), free});
+    }
+  }
+  // Frozen or oscillating: over a 5 s window with a goal and a free way throughout, the agent
+  // moved less than 0.5 m net.
+  int frozen = 0;
+  for (const auto& [id, s] : samples) {
+    for (size_t a = 0; a < s.size(); ++a) {
+      size_t b = a;
+      bool clear = true;
+      while (b < s.size() && s[b].t - s[a].t < 5.0) {
+        clear = clear && s[b].goal && s[b].free;
+        ++b;
+      }
+      if (b == s.size() || !clear) continue;
+      if ((s[b].p - s[a].p).norm() < 0.5) {
+        ++frozen;
+        std::printf("agent %d stuck from t = %.1f s at (%.2f, %.2f)\n", id, s[a].t, s[a].p.x(), s[a].p.y());
+        break;
+      }
+    }
+  }
+  const double mean_density = [&] {
+    double sum = 0;
+    for (double d : density) sum += d;
+    return sum / density.size();
+  }();
+  std::printf("density %.2f mean, %.2f median, %.2f min persons/m²; agents %zu; max overlap %.4f m, "
+              "max pairs > 1 mm %d; frozen %d\n",
+              mean_density, Median(density), *std::min_element(density.begin(), density.end()),
+              samples.size(), max_overlap, overlap_pairs, frozen);
+  // Reached their goal: left through the sink before the end.
+  int left = 0;
+  for (const auto& [id, s] : samples) left += s.back().t < steps * dt - 1e-6;
+  std::printf("%d agents reached the sink\n", left);
+  EXPECT_GT(mean_density, 1.35);  // within 10 % of the 1.5 target
+  EXPECT_LT(max_overlap, 0.001);  // stated bound: footprints never overlap by 1 mm or more
+  EXPECT_EQ(overlap_pairs, 0);
+  EXPECT_EQ(frozen, 0);
+  EXPECT_GT(left, 100);
+  EXPECT_GT(samples.size(), 200u);
+}
+
+}  // namespace
+}  // namespace crowdbench
