@@ -640,6 +640,7 @@ void Finish(Scenario* sc, const std::vector<PendingAgent>& pending,
     crowds::AgentSpec& a = sc->world.agents[i];
     Rng rng(appearance_seed ^ Mix64(static_cast<uint64_t>(a.id)));
     a.appearance = crowds::RandomAppearance(rng);
+    a.second_appearance = crowds::RandomAppearance(rng);  // push_wheelchair: the seated person
     if (pending[i].shirt) a.appearance.shirt_rgb = *pending[i].shirt;
     if (pending[i].trousers) a.appearance.trousers_rgb = *pending[i].trousers;
     if (pending[i].skin) a.appearance.skin_rgb = *pending[i].skin;

@@ -36,8 +36,8 @@ enum class PathEnd { kStop, kLoop, kBounce };
 std::string_view PathEndName(PathEnd end);
 std::optional<PathEnd> PathEndFromName(std::string_view name);
 
-/// Clothing and skin colours, linear RGB in [0, 1]. `pattern` 0 = plain; 1 = horizontal
-/// stripes; 2 = checks (textured clothing gives optical flow something to hold on to).
+/// Clothing and skin colours, linear RGB in [0, 1]. `pattern` 0 = plain; 1 = checks;
+/// 2 = speckle (textured clothing gives optical flow something to hold on to).
 struct Appearance {
   Eigen::Vector3f shirt_rgb{0.2f, 0.3f, 0.7f};
   Eigen::Vector3f trousers_rgb{0.15f, 0.15f, 0.2f};

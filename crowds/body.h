@@ -27,12 +27,19 @@ std::string BodyAssetsMjcf();
 /// Hinge joints of the kind's body, in qpos order (MJCF order).
 int JointCount(AgentKind kind);
 
-/// Joint angles (rad) of the agent at `state`, JointCount(spec.kind) values in qpos order.
+/// Joint angles (rad) of the agent at `state`, JointCount(spec.kind) values in qpos order:
+/// person, child, standing: hip_l, hip_r, shoulder_l, shoulder_r (gait; standing: all 0);
+/// wheelchair: wheel_l, wheel_r (odometer / radius), shoulder_l, shoulder_r (push cycle);
+/// push_wheelchair: wheel_l, wheel_r, the pusher's hip_l, hip_r; crutches: hip_l, hip_r,
+/// crutch_l, crutch_r (swing-through gait); walking_frame: hip_l, hip_r.
 void PoseJoints(const AgentSpec& spec, const AgentState& state, double* angles_out);
 
 /// Distance travelled (m) per full cycle of the kind's gait (walkers: 2 steps of 0.415 H,
 /// Dean 1965 / Hoff 1976; wheelchairs: one push).
 double GaitCycleLength(const AgentSpec& spec);
+
+/// Radius of a wheelchair's rear wheels (m); their hinge angle is odometer_m / radius.
+double RearWheelRadius();
 
 /// Height above the floor (m) of the highest head's centre.
 double HeadHeight(const AgentSpec& spec);

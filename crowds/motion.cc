@@ -71,6 +71,7 @@ void ScriptedPaths::Evaluate() {
     AgentState& st = states_[a];
     st.id = spec.id;
     st.kind = spec.kind;
+    st.odometer_m = walked;
     if (v.size() == 1) {
       st.p_W = v[0];
       st.v_W.setZero();

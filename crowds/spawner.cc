@@ -31,6 +31,15 @@ Appearance RandomAppearance(Rng& rng) {
   a.shirt_rgb = HsvToRgb(rng.Uniform(), rng.Uniform(0.35, 0.9), rng.Uniform(0.35, 0.95));
   a.trousers_rgb = HsvToRgb(rng.Uniform(), rng.Uniform(0.1, 0.6), rng.Uniform(0.12, 0.5));
   a.skin_rgb = kSkin[static_cast<int>(rng.Uniform() * 6) % 6];
+  // Natural hair colours, near-black (the commonest) to blond and grey.
+  static const Eigen::Vector3f kHair[] = {
+      {0.03f, 0.025f, 0.02f}, {0.06f, 0.04f, 0.03f}, {0.14f, 0.09f, 0.05f},
+      {0.30f, 0.19f, 0.10f},  {0.55f, 0.42f, 0.25f}, {0.45f, 0.18f, 0.08f},
+      {0.62f, 0.60f, 0.58f},  {0.09f, 0.06f, 0.04f}};
+  a.hair_rgb = kHair[static_cast<int>(rng.Uniform() * 8) % 8];
+  // Clothing pattern: half plain, a quarter checks, a quarter speckle.
+  const double p = rng.Uniform();
+  a.pattern = p < 0.5 ? 0 : p < 0.75 ? 1 : 2;
   return a;
 }
 

@@ -28,7 +28,8 @@ struct SpawnerConfig {
 /// Speeds are clamped to [0.5, 2.0] m/s and heights to [1.45, 2.0] m.
 std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& config, uint64_t seed);
 
-/// Clothing in varied colours (saturated shirts, darker trousers) and a skin tone from a palette.
+/// Clothing in varied colours (saturated shirts, darker trousers), a skin tone and a hair colour
+/// from palettes, and a clothing pattern (50 % plain, 25 % checks, 25 % speckle).
 Appearance RandomAppearance(Rng& rng);
 
 }  // namespace crowdbench::crowds

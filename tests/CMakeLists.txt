@@ -10,3 +10,4 @@ crowdbench_add_test(scenario_runs_test SOURCES scenarios/scenario_runs_test.cc D
                     LABEL scenario)
 crowdbench_add_test(euclidean_clusters_test SOURCES perception/euclidean_clusters_test.cc
                     DEPS crowdbench::perception)
+crowdbench_add_test(body_test SOURCES crowds/body_test.cc DEPS crowdbench::render)

@@ -1,0 +1,345 @@
+// Body plans of every agent kind: the model loads, the shape fits the kind's footprint and
+// stature, the joints follow gait and distance, and each kind renders.
+#include "crowds/body.h"
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "common/rng.h"
+#include "crowds/kinds.h"
+#include "crowds/spawner.h"
+#include "render/egl_context.h"
+#include "render/renderer.h"
+#include "sim/world.h"
+
+namespace crowdbench::crowds {
+namespace {
+
+// Geom centres may leave the footprint discs by this much (the discs leave the corners of a
+// rectangular chair or frame out; a limb's centre lies inside its body's outline)…
+constexpr double kFootprintTolerance_m = 0.05;
+// …and arms held out to handles bridge the gap between a walker's disc and its aid's.
+constexpr double kReachingArmTolerance_m = 0.15;
+
+std::vector<AgentKind> AllKinds() {
+  std::vector<AgentKind> k;
+  for (int i = 0; i < kAgentKindCount; ++i) k.push_back(static_cast<AgentKind>(i));
+  return k;
+}
+
+std::string Name(AgentKind kind) { return std::string(KindName(kind)); }
+
+// One agent of `kind` at (x, 0) heading along `heading_rad`, walking at `speed` (0: still).
+sim::WorldConfig OneAgent(AgentKind kind, double height_m, double speed, double x = 5.0,
+                          double heading_rad = 0.0) {
+  sim::WorldConfig c;
+  c.hall.min_m = {-2, -10};
+  c.hall.max_m = {20, 10};
+  c.camera.position_m = {0, 0};
+  c.camera.height_m = 1.2;
+  c.camera.pitch_deg = -6;
+  AgentSpec a;
+  a.id = 1;
+  a.kind = kind;
+  a.height_m = height_m;
+  a.second_height_m = height_m - 0.05;
+  a.speed_mps = speed;
+  const Eigen::Vector2d p(x, 0.0), dir(std::cos(heading_rad), std::sin(heading_rad));
+  a.path_m = {p, p + 8.0 * dir};
+  c.agents = {a};
+  return c;
+}
+
+double Stature(AgentKind kind, bool tallest) {
+  const KindProfile& p = Profile(kind);
+  return tallest ? p.height_max_m : p.height_min_m;
+}
+
+// Half-extent along world z of a geom (sphere, ellipsoid, box, cylinder) at its pose.
+double HalfHeightZ(const mjModel* m, const mjData* d, int g) {
+  const double* size = m->geom_size + 3 * g;
+  const double* R = d->geom_xmat + 9 * g;  // row-major: R[2*3 + i] = world z of local axis i
+  const double* r = R + 6;
+  switch (m->geom_type[g]) {
+    case mjGEOM_SPHERE:
+      return size[0];
+    case mjGEOM_ELLIPSOID:
+      return std::sqrt(std::pow(r[0] * size[0], 2) + std::pow(r[1] * size[1], 2) +
+                       std::pow(r[2] * size[2], 2));
+    case mjGEOM_BOX:
+      return std::abs(r[0]) * size[0] + std::abs(r[1]) * size[1] + std::abs(r[2]) * size[2];
+    case mjGEOM_CYLINDER:
+      return std::abs(r[2]) * size[1] + size[0] * std::sqrt(std::max(0.0, 1.0 - r[2] * r[2]));
+    default:
+      ADD_FAILURE() << "unexpected geom type " << m->geom_type[g];
+      return size[0];
+  }
+}
+
+std::vector<int> AgentGeoms(const sim::World& w) {
+  std::vector<int> out;
+  for (int g = 0; g < w.model()->ngeom; ++g)
+    if (w.AgentOfGeom(g) == 0) out.push_back(g);
+  return out;
+}
+
+std::string GeomName(const mjModel* m, int g) {
+  const char* n = mj_id2name(m, mjOBJ_GEOM, g);
+  return n ? n : "";
+}
+
+// qpos of the agent's joints, in order.
+std::vector<double> AgentAngles(sim::World& w) {
+  std::vector<double> q;
+  const mjModel* m = w.model();
+  const int root = mj_name2id(m, mjOBJ_BODY, "agent1");
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->body_rootid[m->jnt_bodyid[j]] == root) q.push_back(w.data()->qpos[m->jnt_qposadr[j]]);
+  return q;
+}
+
+double JointAngle(sim::World& w, const char* name) {
+  const int j = mj_name2id(w.model(), mjOBJ_JOINT, name);
+  EXPECT_GE(j, 0) << name;
+  return j >= 0 ? w.data()->qpos[w.model()->jnt_qposadr[j]] : NAN;
+}
+
+TEST(BodyTest, EveryKindLoadsWithItsJointsAndVisualOnlyGeoms) {
+  for (AgentKind kind : AllKinds()) {
+    SCOPED_TRACE(Name(kind));
+    sim::World w(OneAgent(kind, 1.7, 0.0));  // CHECKs the joint count against JointCount
+    EXPECT_EQ(static_cast<int>(AgentAngles(w).size()), JointCount(kind));
+    const std::vector<int> geoms = AgentGeoms(w);
+    EXPECT_GE(geoms.size(), 7u);
+    for (int g : geoms) {
+      EXPECT_EQ(GeomName(w.model(), g).rfind("agent1_", 0), 0u) << GeomName(w.model(), g);
+      EXPECT_EQ(w.model()->geom_contype[g], 0);
+      EXPECT_EQ(w.model()->geom_conaffinity[g], 0);
+      EXPECT_NE(w.model()->geom_type[g], mjGEOM_CAPSULE);
+    }
+    EXPECT_GE(mj_name2id(w.model(), mjOBJ_GEOM, "agent1_hair"), 0);
+  }
+}
+
+// Every geom costs ≈ 25 µs per render pass on llvmpipe: the counts are a budget (docs/kinds.md).
+TEST(BodyTest, GeomCountsPerKind) {
+  const int expected[kAgentKindCount] = {7, 7, 7, 30, 39, 11, 19};
+  for (AgentKind kind : AllKinds()) {
+    sim::World w(OneAgent(kind, 1.7, 0.0));
+    EXPECT_EQ(static_cast<int>(AgentGeoms(w).size()), expected[static_cast<int>(kind)])
+        << Name(kind);
+  }
+}
+
+TEST(BodyTest, AtRestTheBodyStaysInsideItsFootprint) {
+  for (AgentKind kind : AllKinds()) {
+    for (bool tallest : {false, true}) {
+      const double height = Stature(kind, tallest);
+      SCOPED_TRACE(Name(kind) + " " + std::to_string(height));
+      sim::World w(OneAgent(kind, height, 0.0));
+      const std::vector<FootprintDisc> discs = Footprint(kind, height);
+      for (int g : AgentGeoms(w)) {
+        const std::string name = GeomName(w.model(), g);
+        const double* p = w.data()->geom_xpos + 3 * g;
+        const Eigen::Vector2d q(p[0] - 5.0, p[1]);  // body frame: the agent heads along +x
+        double outside = 1e9;
+        for (const FootprintDisc& d : discs)
+          outside = std::min(outside, (q - Eigen::Vector2d(d.forward_m, 0)).norm() - d.radius_m);
+        const bool reaching = name.find("arm") != std::string::npos &&
+                              (kind == AgentKind::kPushWheelchair ||
+                               kind == AgentKind::kWalkingFrame);
+        EXPECT_LE(outside, reaching ? kReachingArmTolerance_m : kFootprintTolerance_m)
+            << name << " at " << q.transpose();
+      }
+    }
+  }
+}
+
+TEST(BodyTest, TopOfTheBodyMatchesTopHeightAndHeadsMatchHeadHeight) {
+  for (AgentKind kind : AllKinds()) {
+    for (bool tallest : {false, true}) {
+      AgentSpec spec;
+      spec.kind = kind;
+      spec.height_m = Stature(kind, tallest);
+      spec.second_height_m = spec.height_m - 0.05;
+      SCOPED_TRACE(Name(kind) + " " + std::to_string(spec.height_m));
+      sim::World w(OneAgent(kind, spec.height_m, 0.0));
+      double top = 0, head = 0;
+      for (int g : AgentGeoms(w)) {
+        const double z = w.data()->geom_xpos[3 * g + 2];
+        top = std::max(top, z + HalfHeightZ(w.model(), w.data(), g));
+        if (GeomName(w.model(), g).find("head") != std::string::npos) head = std::max(head, z);
+      }
+      EXPECT_GE(top, 0.9 * TopHeight(spec));
+      EXPECT_LE(top, 1.1 * TopHeight(spec));
+      EXPECT_NEAR(top, TopHeight(spec), 0.02);  // what it achieves
+      EXPECT_NEAR(head, HeadHeight(spec), 0.005);
+      EXPECT_NEAR(CentroidHeight(spec), 0.5 * TopHeight(spec), 1e-9);
+    }
+  }
+  AgentSpec adult;
+  adult.height_m = 1.75;
+  EXPECT_NEAR(TopHeight(adult), 1.75, 1e-9);
+}
+
+TEST(BodyTest, ChildHasALargerHeadAndShorterLegsForItsStature) {
+  AgentSpec child, adult;
+  child.kind = AgentKind::kChild;
+  child.height_m = 1.2;
+  adult.height_m = 1.75;
+  sim::World wc(OneAgent(AgentKind::kChild, 1.2, 0.0)), wa(OneAgent(AgentKind::kPerson, 1.75, 0.0));
+  auto ratio = [](sim::World& w, const char* geom, int axis, double height) {
+    const int g = mj_name2id(w.model(), mjOBJ_GEOM, geom);
+    return w.model()->geom_size[3 * g + axis] / height;
+  };
+  // Head radius / stature: 1/5.5–1/6.8 of stature for the head's height against 1/7.5.
+  EXPECT_GT(ratio(wc, "agent1_head", 0, 1.2), 1.2 * ratio(wa, "agent1_head", 0, 1.75));
+  // Leg length / stature (the leg ellipsoid's half-length is its local y).
+  EXPECT_LT(ratio(wc, "agent1_leg_l", 1, 1.2), 0.97 * ratio(wa, "agent1_leg_l", 1, 1.75));
+}
+
+TEST(BodyTest, WheelsTurnWithDistanceForwards) {
+  for (AgentKind kind : {AgentKind::kWheelchair, AgentKind::kPushWheelchair}) {
+    SCOPED_TRACE(Name(kind));
+    sim::World w(OneAgent(kind, 1.75, 1.0));
+    EXPECT_DOUBLE_EQ(JointAngle(w, "agent1_wheel_l"), 0.0);
+    w.Advance(0.15);  // 0.15 m: half a radian
+    ASSERT_NEAR(w.agent_states()[0].odometer_m, 0.15, 1e-9);
+    EXPECT_NEAR(JointAngle(w, "agent1_wheel_l"), 0.15 / RearWheelRadius(), 1e-9);
+    EXPECT_NEAR(JointAngle(w, "agent1_wheel_r"), 0.15 / RearWheelRadius(), 1e-9);
+    // Rolling forwards (+x) carries the top of the wheel forwards: the vertical spoke bar leans
+    // its upper end to +x by sin(0.5).
+    const int bar = mj_name2id(w.model(), mjOBJ_GEOM, "agent1_spokes_l2");
+    ASSERT_GE(bar, 0);
+    EXPECT_NEAR(w.data()->geom_xmat[9 * bar + 2], std::sin(0.5), 1e-6);
+    w.Advance(1.55);  // 1.7 m in all
+    EXPECT_NEAR(JointAngle(w, "agent1_wheel_r"), 1.7 / RearWheelRadius(), 1e-9);
+    EXPECT_NEAR(RearWheelRadius(), 0.30, 1e-9);  // 24-inch wheels (0.60 m)
+  }
+}
+
+TEST(BodyTest, GaitJointsMoveWhenWalkingAndStayStillAtRest) {
+  for (AgentKind kind : AllKinds()) {
+    SCOPED_TRACE(Name(kind));
+    const bool walks = Profile(kind).walks;
+    sim::World moving(OneAgent(kind, 1.7, walks ? Profile(kind).speed_mean_mps : 1.0));
+    AgentSpec spec = moving.agent_specs()[0];
+    const double cycle_s = GaitCycleLength(spec) / spec.speed_mps;
+    moving.Advance(0.25 * cycle_s);
+    const std::vector<double> q1 = AgentAngles(moving);
+    moving.Advance(0.5 * cycle_s);
+    const std::vector<double> q2 = AgentAngles(moving);
+    // All joints, and the gait joints alone (hips, shoulders, crutches; not the wheels). The
+    // world holds this one agent, so its joints are the model's, in order.
+    double largest_change = 0, gait_change = 0;
+    const mjModel* m = moving.model();
+    ASSERT_EQ(m->njnt, static_cast<int>(q1.size()));
+    for (int j = 0; j < m->njnt; ++j) {
+      const double change = std::abs(q2[j] - q1[j]);
+      largest_change = std::max(largest_change, change);
+      if (std::string(mj_id2name(m, mjOBJ_JOINT, j)).find("wheel") == std::string::npos)
+        gait_change = std::max(gait_change, change);
+    }
+    if (walks)
+      EXPECT_GT(gait_change, 0.2) << "a quarter and three quarters into the cycle";
+    else
+      EXPECT_EQ(largest_change, 0.0) << "the standing kind turns but never steps";
+
+    sim::World still(OneAgent(kind, 1.7, 0.0));
+    const std::vector<double> r1 = AgentAngles(still);
+    still.Advance(0.4);
+    const std::vector<double> r2 = AgentAngles(still);
+    EXPECT_EQ(r1, r2);
+    for (double a : r1) EXPECT_EQ(a, 0.0);
+  }
+}
+
+TEST(BodyTest, CrutchesSwingTogetherAgainstTheLegs) {
+  sim::World w(OneAgent(AgentKind::kCrutches, 1.75, 0.8));
+  w.Advance(0.25 * GaitCycleLength(w.agent_specs()[0]) / 0.8);  // phase π/2
+  const double cl = JointAngle(w, "agent1_crutch_l"), cr = JointAngle(w, "agent1_crutch_r");
+  const double hl = JointAngle(w, "agent1_hip_l"), hr = JointAngle(w, "agent1_hip_r");
+  EXPECT_DOUBLE_EQ(cl, cr);
+  EXPECT_DOUBLE_EQ(hl, hr);
+  EXPECT_LT(cl, -0.1);  // crutches forwards
+  EXPECT_GT(hl, 0.1);   // legs back
+}
+
+TEST(BodyTest, RandomAppearanceDrawsPatternsAndHair) {
+  Rng rng(7);
+  int counts[3] = {0, 0, 0};
+  double darkest_hair = 1.0;
+  constexpr int kDraws = 4000;
+  for (int i = 0; i < kDraws; ++i) {
+    const Appearance a = RandomAppearance(rng);
+    ASSERT_GE(a.pattern, 0);
+    ASSERT_LE(a.pattern, 2);
+    ++counts[a.pattern];
+    darkest_hair = std::min(darkest_hair, static_cast<double>(a.hair_rgb.maxCoeff()));
+  }
+  EXPECT_NEAR(counts[0] / double(kDraws), 0.50, 0.03);
+  EXPECT_NEAR(counts[1] / double(kDraws), 0.25, 0.03);
+  EXPECT_NEAR(counts[2] / double(kDraws), 0.25, 0.03);
+  EXPECT_LT(darkest_hair, 0.05);
+  Rng a(11), b(11);
+  EXPECT_EQ(RandomAppearance(a).hair_rgb, RandomAppearance(b).hair_rgb);  // deterministic
+}
+
+class BodyRenderTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { egl_ = std::make_unique<render::EglContext>(); }
+  static void TearDownTestSuite() { egl_.reset(); }
+  static std::unique_ptr<render::EglContext> egl_;
+};
+std::unique_ptr<render::EglContext> BodyRenderTest::egl_;
+
+// Each kind alone 3 m ahead, three-quarter view: its pixels in the segmentation.
+TEST_F(BodyRenderTest, EveryKindShowsInTheSegmentation) {
+  for (AgentKind kind : AllKinds()) {
+    SCOPED_TRACE(Name(kind));
+    const double height = kind == AgentKind::kChild ? 1.25 : 1.75;
+    sim::World w(OneAgent(kind, height, 0.0, 3.0, M_PI - 0.84));
+    render::Renderer r(w);
+    r.UpdateScene(w);
+    cv::Mat index;
+    r.RenderSegmentation(w, &index);
+    const int px = cv::countNonZero(index == 0);
+    // A 1.75 m adult at 3 m covers ≈ 320 × 50 px; a 1.25 m child about half of that.
+    EXPECT_GT(px, kind == AgentKind::kChild ? 5000 : 9000) << px;
+    EXPECT_LT(px, 100000) << px;
+  }
+}
+
+// Texture energy (mean |Laplacian| of grey) over an agent's shirt and trousers in colour.
+double TextureEnergy(int pattern) {
+  sim::WorldConfig c = OneAgent(AgentKind::kStanding, 1.75, 0.0, 2.5, M_PI);
+  c.agents[0].appearance.shirt_rgb = {0.8f, 0.6f, 0.2f};
+  c.agents[0].appearance.pattern = pattern;
+  sim::World w(c);
+  render::Renderer r(w);
+  r.UpdateScene(w);
+  cv::Mat bgr, depth, index, grey, lap;
+  r.RenderColorDepth(&bgr, &depth);
+  r.RenderSegmentation(w, &index);
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::Laplacian(grey, lap, CV_32F);
+  cv::Mat inner;
+  cv::erode(index == 0, inner, cv::Mat(), {-1, -1}, 3);  // leave the outline out
+  EXPECT_GT(cv::countNonZero(inner), 5000);
+  return cv::mean(cv::abs(lap), inner)[0];
+}
+
+TEST_F(BodyRenderTest, ClothingPatternsShowOnTheBody) {
+  const double plain = TextureEnergy(0), checks = TextureEnergy(1), speckle = TextureEnergy(2);
+  EXPECT_GT(checks, 1.5 * plain) << plain << " " << checks;
+  EXPECT_GT(speckle, 1.5 * plain) << plain << " " << speckle;
+}
+
+}  // namespace
+}  // namespace crowdbench::crowds
