@@ -2,6 +2,7 @@
 //   crowdbench run [SCENARIO.yaml] [--out DIR] [--force] [--frames N] [--seed N] [--save-frames]
 //                  [--profile]
 //   crowdbench validate SCENARIO.yaml
+//   crowdbench gallery --out DIR
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -10,6 +11,7 @@
 #include <iostream>
 #include <optional>
 
+#include "apps/gallery.h"
 #include "apps/report.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
@@ -76,6 +78,11 @@ int main(int argc, char** argv) {
   CLI::App* validate = app.add_subcommand("validate", "Check a scenario file without running it");
   validate->add_option("scenario", validate_path, "Scenario YAML")->required();
 
+  std::string gallery_dir;
+  CLI::App* gallery = app.add_subcommand(
+      "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
+  gallery->add_option("--out", gallery_dir, "Output folder")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help
@@ -91,6 +98,11 @@ int main(int argc, char** argv) {
       std::printf("%s: valid (%s, %zu agents, %d frames at %g Hz)\n", validate_path.c_str(),
                   l.scenario.name.c_str(), l.scenario.world.agents.size(),
                   l.scenario.frame_count(), l.scenario.frame_rate_hz);
+      return 0;
+    }
+    if (*gallery) {
+      cb::apps::WriteKindGallery(gallery_dir);
+      std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", gallery_dir.c_str());
       return 0;
     }
     const Loaded l = Load(scenario_path, seed);

@@ -1,0 +1,22 @@
+#pragma once
+// Gallery of the agent kinds: each kind rendered alone, mid-stride, in three-quarter view by a
+// Kinect-like sensor (640 × 480, fovy 45.6°, 1.2 m high, looking slightly down), for the docs
+// and for looking at the body plans (crowds/body.h).
+
+#include <filesystem>
+
+#include "crowds/agent.h"
+#include "sim/world.h"
+
+namespace crowdbench::apps {
+
+/// The world of the gallery picture of `kind`: an open hall, the sensor at the origin, one
+/// agent (id 1) 3 m ahead. Advance it by `*advance_s` (> 0) to put the agent mid-stride.
+sim::WorldConfig GalleryWorld(crowds::AgentKind kind, double* advance_s);
+
+/// Renders every kind and writes kind_<name>.png (the agent cropped from the colour image) and
+/// kinds.png (a contact sheet of all kinds, labelled) into out_dir, created if missing.
+/// @throws Error when rendering or writing fails.
+void WriteKindGallery(const std::filesystem::path& out_dir);
+
+}  // namespace crowdbench::apps
