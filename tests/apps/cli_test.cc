@@ -2,6 +2,7 @@
 // nothing already written is lost.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -100,6 +101,28 @@ TEST(CliTest, CommandLineErrorsAreOneLine) {
     EXPECT_EQ(r.exit_code, 1) << args << ": " << r.out;
     EXPECT_EQ(Lines(r.out), 1) << args << ": " << r.out;
     EXPECT_EQ(r.out.rfind("crowdbench: error: ", 0), 0u) << r.out;
+  }
+}
+
+TEST(CliTest, GalleryWritesOnePicturePerKind) {
+  const fs::path dir = fs::temp_directory_path() / ("cb_gallery_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const Result r = Crowdbench("gallery --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* kind : {"person", "child", "standing", "wheelchair", "push_wheelchair",
+                           "crutches", "walking_frame"}) {
+    const fs::path png = dir / (std::string("kind_") + kind + ".png");
+    EXPECT_TRUE(fs::exists(png)) << png;
+    if (fs::exists(png)) {
+      EXPECT_GT(fs::file_size(png), 5000u) << png;
+    }
+  }
+  EXPECT_TRUE(fs::exists(dir / "kinds.png"));
+  fs::remove_all(dir);
+  for (const char* args : {"gallery", "gallery --out /proc/no_such_dir"}) {
+    const Result e = Crowdbench(args);
+    EXPECT_EQ(e.exit_code, 1) << args << ": " << e.out;
+    EXPECT_EQ(Lines(e.out), 1) << args << ": " << e.out;
   }
 }
 
