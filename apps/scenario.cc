@@ -995,12 +995,12 @@ void Finish(Scenario* sc, const std::vector<PendingAgent>& pending,
     crowds::AgentSpec& a = sc->world.agents[i];
     Rng rng(appearance_seed ^ Mix64(static_cast<uint64_t>(a.id)));
     a.appearance = crowds::RandomAppearance(rng);
+    a.second_appearance = crowds::RandomAppearance(rng);  // push_wheelchair: the seated person
     if (pending[i].shirt) a.appearance.shirt_rgb = *pending[i].shirt;
     if (pending[i].trousers) a.appearance.trousers_rgb = *pending[i].trousers;
     if (pending[i].skin) a.appearance.skin_rgb = *pending[i].skin;
     if (pending[i].hair) a.appearance.hair_rgb = *pending[i].hair;
     if (pending[i].pattern) a.appearance.pattern = *pending[i].pattern;
-    a.second_appearance = crowds::RandomAppearance(rng);
   }
   const crowds::SpawnerConfig& s = sc->spawner;
   if (s.count <= 0 || !spawner_where) return;

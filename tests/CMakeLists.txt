@@ -13,3 +13,4 @@ crowdbench_add_test(euclidean_clusters_test SOURCES perception/euclidean_cluster
 crowdbench_add_test(crowd_test SOURCES crowds/crowd_test.cc DEPS crowdbench::crowds)
 crowdbench_add_test(crowd_scenario_test SOURCES crowds/crowd_scenario_test.cc DEPS crowdbench::apps
                     LABEL scenario)
+crowdbench_add_test(body_test SOURCES crowds/body_test.cc DEPS crowdbench::render)
