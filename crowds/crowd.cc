@@ -20,7 +20,7 @@ constexpr double kGoalReach_m = 0.5;       // the last one (a flow's goal point,
 constexpr double kArrivalSlowdown_m = 0.8; // walkers slow down over the last metres of a stop
 constexpr double kFluctuationPeriod_s = 0.5;
 constexpr double kPartySpacing_m = 0.15;   // gap between members placed side by side
-constexpr double kPlacementGap_m = 0.10;   // free space required around a newly placed agent
+constexpr double kPlacementGap_m = 0.05;   // free space required around a newly placed agent
 constexpr double kOverlapReport_m = 1e-3;
 
 Eigen::Vector2d Unit(double angle) { return {std::cos(angle), std::sin(angle)}; }
@@ -755,7 +755,7 @@ void Crowd::RunFlows(double h) {
   // Density control: parties are released while the region (with those on their way to it)
   // holds fewer than the target; each fed flow keeps at most kMaxWaiting persons queued.
   constexpr double kMaxWaiting = 8.0;
-  constexpr double kTransitWeight = 0.25;
+  constexpr double kTransitWeight = 0.1;
   for (size_t d = 0; d < c.density.size(); ++d) {
     const DensityControl& dc = c.density[d];
     double queued = 0.0;  // persons waiting at the fed flows' sources
@@ -779,9 +779,9 @@ void Crowd::RunFlows(double h) {
           (dc.region.Centroid() - c.flows[a.flow].source.Centroid()).norm() / 0.7;
       if (time_s_ - a.arrival_s < 2.0 * walk_s + 5.0) upstream += Profile(states_[i].kind).persons;
     }
-    // Those waiting or on their way count a quarter: at full weight the region settles below
+    // Those waiting or on their way count a tenth: at full weight the region settles below
     // the target by what is in transit (a queue forms at its entrance when it is dense); a
-    // quarter bounds the overshoot at a quarter of the transit.
+    // tenth keeps a damping term that bounds the overshoot.
     double missing = dc.TargetAt(time_s_) * dc.region.Area_m2() -
                      Density(dc.region) * dc.region.Area_m2() - kTransitWeight * (queued + upstream);
     while (missing > 0.0) {

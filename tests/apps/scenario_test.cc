@@ -195,7 +195,8 @@ TEST(ScenarioTest, FrameCount) {
 TEST(ScenarioTest, UnknownTopLevelKey) {
   EXPECT_EQ(ErrorOf("name: x\nscenee: {}\n"),
             "t.yaml:2:1: scenee: unknown key (allowed: name, seed, duration_s, frame_rate_hz, "
-            "scene, sensor, agents, spawner, render, perception, scoring, outputs, ground_truth)");
+            "scene, sensor, agents, spawner, groups, events, flows, density, crowd, render, "
+            "perception, scoring, outputs, ground_truth)");
 }
 
 TEST(ScenarioTest, UnknownNestedKey) {
@@ -214,8 +215,8 @@ TEST(ScenarioTest, UnknownNestedKey) {
   } catch (const Error& err) {
     const std::string m = err.what();
     EXPECT_CONTAINS(m, "tests/data/scenarios/unknown_nested_key.yaml:7:5: agents[1].sped_mps: "
-                       "unknown key (allowed: id, kind, path_m, speed_mps, start_time_s, end, "
-                       "height_m, appearance)");
+                       "unknown key (allowed: id, kind, motion, path_m, speed_mps, start_time_s, "
+                       "end, height_m, second_height_m, appearance)");
   }
 }
 
@@ -253,7 +254,7 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("agents:\n  - path_m: []\n"), "agents[0].path_m: needs at least one");
   EXPECT_CONTAINS(ErrorOf("agents:\n  - {id: 1}\n"), "t.yaml:2:5: agents[0]: path_m is required");
   EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], end: wrap}\n"),
-                  "agents[0].end: unknown value \"wrap\" (allowed: stop, loop, bounce)");
+                  "agents[0].end: unknown value \"wrap\" (allowed: stop, loop, bounce, leave)");
   EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], kind: robot}\n"),
                   "agents[0].kind: unknown value \"robot\" (allowed: person, child, standing, wheelchair, push_wheelchair, crutches, walking_frame)");
   EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),

@@ -86,9 +86,10 @@ TEST(CrowdScenarioTest, DenseCorridorHoldsDensityWithoutOverlapOrFreezing) {
     for (double d : density) sum += d;
     return sum / density.size();
   }();
-  std::printf("density %.2f mean, %.2f median, %.2f min persons/m²; agents %zu; max overlap %.4f m, "
+  std::printf("density %.2f mean, %.2f median, %.2f min, %.2f max persons/m²; agents %zu; max overlap %.4f m, "
               "max pairs > 1 mm %d; frozen %d\n",
               mean_density, Median(density), *std::min_element(density.begin(), density.end()),
+              *std::max_element(density.begin(), density.end()),
               samples.size(), max_overlap, overlap_pairs, frozen);
   // Reached their goal: left through the sink before the end.
   int left = 0;

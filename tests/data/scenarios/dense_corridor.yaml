@@ -10,18 +10,18 @@ scene:
 sensor: {position_m: [0.3, 0], height_m: 1.2}
 flows:
   - name: platform_a
-    source: {min_m: [0.5, 0.2], max_m: [3.0, 3.7]}
+    source: {min_m: [0.3, 0.1], max_m: [4.5, 3.8]}
     sink: {min_m: [19, -3.7], max_m: [19.8, 3.7]}
     kinds: {person: 0.75, child: 0.07, wheelchair: 0.05, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.05}
     group_share: 0.7
   - name: platform_b
-    source: {min_m: [0.5, -3.7], max_m: [3.0, -0.2]}
+    source: {min_m: [0.3, -3.8], max_m: [4.5, -0.1]}
     sink: {min_m: [19, -3.7], max_m: [19.8, 3.7]}
     kinds: {person: 0.75, child: 0.07, wheelchair: 0.05, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.05}
     group_share: 0.7
 density:
   - name: middle
-    region: {min_m: [4, -3.5], max_m: [16, 3.5]}
+    region: {min_m: [5, -3.5], max_m: [16, 3.5]}
     target_ppm2: 1.5
     flows: [platform_a, platform_b]
 perception:
