@@ -66,7 +66,24 @@ json CrowdJson(const RunResult& run) {
                       {"from_groups", e.from_groups},
                       {"into_groups", e.into_groups},
                       {"agent_ids", e.agent_ids}});
+  json density = json::array();
+  for (size_t d = 0; d < run.scenario.world.crowd.density.size(); ++d) {
+    std::vector<double> v, target;
+    for (const sim::TruthFrame& f : run.truth)
+      if (d < f.density_ppm2.size()) v.push_back(f.density_ppm2[d]), target.push_back(f.density_target_ppm2[d]);
+    if (v.empty()) continue;
+    double sum = 0, tsum = 0;
+    for (double x : v) sum += x;
+    for (double x : target) tsum += x;
+    density.push_back({{"region", run.scenario.world.crowd.density[d].region.name},
+                       {"mean_target_ppm2", tsum / target.size()},
+                       {"mean_ppm2", sum / v.size()},
+                       {"median_ppm2", Median(v)},
+                       {"min_ppm2", *std::min_element(v.begin(), v.end())},
+                       {"max_ppm2", *std::max_element(v.begin(), v.end())}});
+  }
   return {{"agents_seen", ids.size()},
+          {"density", density},
           {"agents_by_kind", kinds},
           {"share_in_groups", ids.empty() ? 0.0 : double(grouped.size()) / ids.size()},
           {"max_agents_at_once", max_active},
@@ -172,6 +189,24 @@ std::string TruthCsv(const RunResult& run) {
                a.box.empty() ? -1 : a.box.x0, a.box.empty() ? -1 : a.box.y0,
                a.box.empty() ? -1 : a.box.x1, a.box.empty() ? -1 : a.box.y1);
     }
+  return o.str();
+}
+
+std::string CrowdCsv(const RunResult& run) {
+  std::ostringstream o;
+  o << "frame,t_s,agents,persons,in_groups";
+  for (const auto& d : run.scenario.world.crowd.density)
+    o << "," << d.region.name << "_ppm2," << d.region.name << "_target_ppm2";
+  o << ",overlapping_pairs,max_overlap_m\n";
+  for (const sim::TruthFrame& f : run.truth) {
+    int agents = 0, persons = 0, grouped = 0;
+    for (const sim::AgentTruth& a : f.agents)
+      if (a.active) ++agents, persons += a.persons, grouped += a.group_id >= 0;
+    o << Format("%d,%.4f,%d,%d,%d", f.index, f.t_s, agents, persons, grouped);
+    for (size_t d = 0; d < f.density_ppm2.size(); ++d)
+      o << Format(",%.4f,%.4f", f.density_ppm2[d], f.density_target_ppm2[d]);
+    o << Format(",%d,%.5f\n", f.overlapping_pairs, f.max_overlap_m);
+  }
   return o.str();
 }
 

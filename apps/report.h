@@ -16,6 +16,8 @@ std::string ReportJson(const RunResult& run);
 std::string FramesCsv(const RunResult& run);
 std::string TruthCsv(const RunResult& run);
 std::string GroupEventsCsv(const RunResult& run);
+/// Per frame: agents and persons in the scene, density per controlled region, overlaps.
+std::string CrowdCsv(const RunResult& run);
 std::string DetectionsCsv(const RunResult& run);
 std::string TimingsCsv(const RunResult& run);
 /// The summary table: one row per method.

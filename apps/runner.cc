@@ -165,6 +165,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
     WriteFileAtomic(out / "frames.csv", FramesCsv(run));
     WriteFileAtomic(out / "truth.csv", TruthCsv(run));
     WriteFileAtomic(out / "group_events.csv", GroupEventsCsv(run));
+    WriteFileAtomic(out / "crowd.csv", CrowdCsv(run));
     WriteFileAtomic(out / "detections.csv", DetectionsCsv(run));
     WriteFileAtomic(out / "timings.csv", TimingsCsv(run));
     const bool any = !run.methods.empty();

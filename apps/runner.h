@@ -7,6 +7,7 @@
 //   frames.csv      per frame and method: counts, TP/FP/FN, error (no timings: reproducible)
 //   truth.csv       per frame and agent: the exact ground truth
 //   group_events.csv  splits, merges and joins of the motion model's groups
+//   crowd.csv       per frame: agents, persons, density per controlled region, overlaps
 //   detections.csv  per frame, method and detection: position, match
 //   timings.csv     per frame: milliseconds per stage
 //   scene.xml       the generated MuJoCo model;  scenario.yaml  the scenario as run

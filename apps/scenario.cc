@@ -576,10 +576,41 @@ void ParseAgents(const Field& f, std::vector<crowds::AgentSpec>* agents,
   }
 }
 
+/// A map of kind name → weight ≥ 0 with a positive total; `standing` only where allowed.
+std::array<double, crowds::kAgentKindCount> ToKindWeights(const Field& kf, bool allow_standing) {
+  std::array<double, crowds::kAgentKindCount> weights{};
+  std::string allowed;
+  for (int k = 0; k < crowds::kAgentKindCount; ++k) {
+    const auto kind = static_cast<crowds::AgentKind>(k);
+    if (kind == crowds::AgentKind::kStanding && !allow_standing) continue;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(crowds::KindName(kind));
+  }
+  if (!kf.node().IsMap())
+    kf.Fail("expected a map of kind: weight (" + allowed + "), got " + Describe(kf.node()));
+  for (auto it = kf.node().begin(); it != kf.node().end(); ++it) {
+    const std::string name = it->first.Scalar();
+    const Field key(kf.source(), it->first, kf.path() + "." + name,
+                    it->first.Mark().is_null() ? kf.mark() : it->first.Mark());
+    const std::optional<crowds::AgentKind> kind = crowds::KindFromName(name);
+    if (!kind || (*kind == crowds::AgentKind::kStanding && !allow_standing))
+      key.Fail("unknown kind (allowed: " + allowed + ")");
+    const Field value(kf.source(), it->second, kf.path() + "." + name,
+                      it->second.Mark().is_null() ? key.mark() : it->second.Mark());
+    weights[static_cast<int>(*kind)] = ToDouble(value, Closed(0, 1e6));
+  }
+  if (std::accumulate(weights.begin(), weights.end(), 0.0) <= 0)
+    kf.Fail("needs at least one kind with a positive weight");
+  return weights;
+}
+
 /// Returns where to report spawner problems that involve the ids.
 Field ParseSpawner(const Field& f, crowds::SpawnerConfig* s) {
   const MapFields m(f, {"count", "region_min_m", "region_max_m", "speed_mean_mps", "speed_sd_mps",
-                        "height_mean_m", "height_sd_m", "min_leg_m", "first_id"});
+                        "height_mean_m", "height_sd_m", "min_leg_m", "first_id", "motion",
+                        "kinds"});
+  if (auto mf = m.Get("motion"))
+    s->motion = ToChoice<crowds::Motion>(*mf, &crowds::MotionFromName, "scripted, social_force");
+  if (auto kf = m.Get("kinds")) s->kind_weights = ToKindWeights(*kf, true);
   Read(m, "count", &s->count, IntRange{0, 2000});
   Read(m, "region_min_m", &s->region_min_m);
   Read(m, "region_max_m", &s->region_max_m);
@@ -831,24 +862,7 @@ void ParseFlows(const Field& f, Scenario* sc, CrowdFields* cf) {
     Read(m, "rate_pps", &fl.rate_pps, Closed(0, 50));
     Read(m, "start_s", &fl.start_s, Closed(0, 3600));
     Read(m, "stop_s", &fl.stop_s, Closed(0, 1e9));
-    if (auto kf = m.Get("kinds")) {
-      fl.kind_weights.fill(0.0);
-      const std::string allowed = "person, child, wheelchair, push_wheelchair, crutches, walking_frame";
-      if (!kf->node().IsMap()) kf->Fail("expected a map of kind: weight (" + allowed + "), got " + Describe(kf->node()));
-      for (auto it = kf->node().begin(); it != kf->node().end(); ++it) {
-        const std::string name = it->first.Scalar();
-        const Field wf(kf->source(), it->second, kf->path() + "." + name,
-                       it->second.Mark().is_null() ? kf->mark() : it->second.Mark());
-        const std::optional<crowds::AgentKind> kind = crowds::KindFromName(name);
-        if (!kind || *kind == crowds::AgentKind::kStanding)
-          Field(kf->source(), it->first, kf->path() + "." + name, it->first.Mark())
-              .Fail("unknown kind (allowed: " + allowed + ")");
-        fl.kind_weights[static_cast<int>(*kind)] = ToDouble(wf, Closed(0, 1e6));
-      }
-      double total = 0;
-      for (double w : fl.kind_weights) total += w;
-      if (total <= 0) kf->Fail("needs at least one kind with a positive weight");
-    }
+    if (auto kf = m.Get("kinds")) fl.kind_weights = ToKindWeights(*kf, false);
     Read(m, "group_share", &fl.group_share, Closed(0, 0.95));
     if (auto gf = m.Get("group_sizes")) {
       const std::vector<double> w = ToNumbers(*gf, 5, "weights of group sizes 2 to 6", Closed(0, 1e6));
@@ -906,8 +920,9 @@ void ParseDensity(const Field& f, Scenario* sc) {
 }
 
 void ParseCrowd(const Field& f, crowds::CrowdConfig* c) {
-  const MapFields m(f, {"substep_s", "projection_iterations", "social_force"});
+  const MapFields m(f, {"substep_s", "projection_iterations", "warmup_s", "social_force"});
   Read(m, "substep_s", &c->substep_s, Closed(0.001, 0.1));
+  Read(m, "warmup_s", &c->warmup_s, Closed(0, 600));
   Read(m, "projection_iterations", &c->projection_iterations, IntRange{0, 50});
   if (auto sf = m.Get("social_force")) {
     const MapFields s(*sf, {"relaxation_time_s", "agent_strength_m2ps2", "agent_range_m",
@@ -948,21 +963,22 @@ void FinishCrowd(Scenario* sc, const CrowdFields& cf, const Field& top) {
   for (size_t f = 0; f < c.flows.size(); ++f) {
     crowds::FlowSpec& fl = c.flows[f];
     if (!cf.capacity_given[f]) {
-      // Enough bodies for everyone on the way: a controlled flow fills its share of the region
-      // and the walk to and from it; a Poisson flow holds rate × transit time.
-      double need = 0;
-      for (const crowds::DensityControl& d : c.density)
-        if (std::count(d.flows.begin(), d.flows.end(), fl.name))
-        {
-          double peak = d.target_ppm2;
-          for (const auto& [t, ppm2] : d.schedule) peak = std::max(peak, ppm2);
-          need += 2.5 * peak * d.region.Area_m2() / d.flows.size();
-        }
+      // Enough bodies for everyone on the way. A fed flow keeps its share of the region full:
+      // the region is crossed in about its diameter, the route in its length, so the route
+      // holds length / diameter regions' worth of people (× 1.5 for slow parties). A Poisson
+      // flow holds rate × transit time (walking at ≥ 0.7 m/s).
       double length = 0;
       Eigen::Vector2d at = fl.source.Centroid();
       for (const auto& v : fl.via_m) length += (v - at).norm(), at = v;
       length += (fl.sink.Centroid() - at).norm();
-      need += 1.5 * fl.rate_pps * length / 0.7;  // walking at ≥ 0.7 m/s
+      double need = 1.5 * fl.rate_pps * length / 0.7;
+      for (const crowds::DensityControl& d : c.density)
+        if (std::count(d.flows.begin(), d.flows.end(), fl.name)) {
+          double peak = d.target_ppm2;
+          for (const auto& [t, ppm2] : d.schedule) peak = std::max(peak, ppm2);
+          const double area = d.region.Area_m2();
+          need += 1.5 * peak * area / d.flows.size() * std::max(1.0, length / std::sqrt(area));
+        }
       fl.capacity = std::clamp(static_cast<int>(std::ceil(need)) + 8, 8, 5000);
     }
     std::vector<crowds::AgentSpec> pool = crowds::FlowPoolSpecs(

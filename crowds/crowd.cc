@@ -207,8 +207,8 @@ struct Crowd::Impl {
     double bound_r = 0.3;
     const KindProfile* profile = nullptr;
     Eigen::Vector2d accel{0, 0};
-    double arrival_s = 0.0;     // when a flow placed it
-    uint32_t entered = 0;       // bit d: has been inside density region d
+    uint32_t inside = 0;        // bit d: inside density region d
+    std::array<double, 32> entry_s{};  // when it entered density region d
   };
   struct Flow {
     Rng rng{1};
@@ -229,6 +229,11 @@ struct Crowd::Impl {
   std::vector<size_t> event_order;
   size_t next_event = 0;
   std::vector<Flow> flows;
+  struct Control {
+    double residence_s = 5.0;  // mean time a person stays in the region (running estimate)
+    double credit = 0.0;       // persons due for release
+  };
+  std::vector<Control> control;  // per density region
   int next_arrival_id = 0;
   int next_flow_group_id = 0;
   SpatialGrid grid;
@@ -298,7 +303,6 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
         a.standing = !a.profile->walks || s.path_m.size() == 1 || s.speed_mps <= 0.0;
         a.anchor = s.path_m[0];
         if (s.start_time_s > 0.0) a.stop_until = s.start_time_s;  // waits at its start
-        a.anchor = s.path_m[0];
         break;
       case Motion::kPool:
         CB_CHECK(s.pool_flow >= 0 && s.pool_flow < static_cast<int>(c.flows.size()),
@@ -321,9 +325,12 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
     for (int id : g.agent_ids) {
       auto it = index_of_id.find(id);
       CB_CHECK(it != index_of_id.end(), "group " << g.id << ": no agent has id " << id);
-      CB_CHECK(m.agents[it->second].social && !m.agents[it->second].standing,
+      // Scripted members keep their exact paths (a formation drawn by hand); the group is then
+      // a label for the ground truth, and the group forces act on the social-force members.
+      CB_CHECK(m.agents[it->second].scripted >= 0 ||
+                   (m.agents[it->second].social && !m.agents[it->second].standing),
                "group " << g.id << ": agent " << id
-                        << " must walk with motion: social_force (and a path of 2+ points)");
+                        << " stands still (a group member walks: give it a path of 2+ points)");
       CB_CHECK(states_[it->second].group_id < 0,
                "group " << g.id << ": agent " << id << " is already in group "
                         << states_[it->second].group_id);
@@ -331,6 +338,13 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
       members.push_back(it->second);
     }
     m.groups[g.id] = members;
+    bool any_scripted = false;
+    for (int i : members) any_scripted = any_scripted || m.agents[i].scripted >= 0;
+    if (any_scripted) {
+      for (int i : members)
+        CB_CHECK(m.agents[i].scripted >= 0, "group " << g.id << ": mixes scripted and social_force agents");
+      continue;
+    }
     const Impl::Agent& lead = m.agents[members[0]];
     double v0 = kInf;
     for (int i : members) v0 = std::min(v0, m.agents[i].v0_own);
@@ -415,10 +429,16 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
              "flow " << fs.name << ": source and sink need 3+ vertices");
     CB_CHECK(fs.rate_pps >= 0.0, "flow " << fs.name << ": rate_pps must be >= 0");
     m.flows[f].rng = Rng(StreamSeed(seed, "crowd.flow." + fs.name));
-    m.flows[f].next_arrival_s = fs.start_s;
+    m.flows[f].next_arrival_s = fs.start_s > 0.0 ? fs.start_s : -c.warmup_s;
   }
   for (int i = static_cast<int>(specs_.size()) - 1; i >= 0; --i)
     if (m.agents[i].flow >= 0) m.flows[m.agents[i].flow].free[specs_[i].kind].push_back(i);
+  CB_CHECK(c.density.size() <= 32, "at most 32 density regions");
+  m.control.resize(c.density.size());
+  for (size_t d = 0; d < c.density.size(); ++d) {
+    // First guess of the stay: crossing the region's diameter at 1 m/s.
+    m.control[d].residence_s = std::max(1.0, std::sqrt(c.density[d].region.Area_m2()));
+  }
   for (const DensityControl& d : c.density) {
     CB_CHECK(d.region.polygon_m.size() >= 3 && d.region.Area_m2() > 0.0,
              "density region " << d.region.name << " has no area");
@@ -470,6 +490,12 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
     }
     states_[i].gait_phase_rad = 0.0;
   }
+  if (c.warmup_s > 0.0) {
+    CB_CHECK(c.warmup_s <= 600.0, "crowd warmup_s must lie in [0, 600]");
+    time_s_ = -c.warmup_s;
+    Advance(c.warmup_s);
+    time_s_ = 0.0;
+  }
 }
 
 Crowd::~Crowd() = default;
@@ -489,8 +515,8 @@ void Crowd::Advance(double dt_s) {
 void Crowd::Substep(double h) {
   RunEvents();
   RunFlows(h);
-  if (impl_->scripted) {
-    impl_->scripted->Advance(h);
+  if (impl_->scripted && time_s_ > 1e-12) {
+    impl_->scripted->Advance(std::min(h, time_s_));
     for (size_t k = 0; k < impl_->scripted_agent.size(); ++k) {
       AgentState& st = states_[impl_->scripted_agent[k]];
       const int group = st.group_id;
@@ -720,8 +746,7 @@ bool Crowd::PlaceParty(int flow, const std::vector<AgentKind>& kinds, const Regi
       a.end = PathEnd::kLeave;
       a.sink = fs.sink;
       a.has_sink = true;
-      a.arrival_s = time_s_;
-      a.entered = 0;
+      a.inside = 0;
       AgentState& st = states_[b];
       st = AgentState{};
       st.id = m.next_arrival_id++;
@@ -752,44 +777,38 @@ void Crowd::RunFlows(double h) {
       fl.next_arrival_s += -std::log(1.0 - fl.rng.Uniform()) / party_rate;
     }
   }
-  // Density control: parties are released while the region (with those on their way to it)
-  // holds fewer than the target; each fed flow keeps at most kMaxWaiting persons queued.
+  // Density control (per region): parties are released at the rate that keeps the region at
+  // its target, N / T with N the target count and T the measured mean time a person stays in
+  // the region, scaled by 1 + (N − n) / N for the deficit (clamped to [0, 3]); each fed flow
+  // keeps at most kMaxWaiting persons queued at its source. A rate, not a count: the walk from
+  // the source delays every release, and a count-driven release would arrive in waves.
   constexpr double kMaxWaiting = 8.0;
-  constexpr double kTransitWeight = 0.1;
   for (size_t d = 0; d < c.density.size(); ++d) {
     const DensityControl& dc = c.density[d];
-    double queued = 0.0;  // persons waiting at the fed flows' sources
+    Impl::Control& ctl = m.control[d];
     std::vector<int> fed;
     for (const std::string& name : dc.flows)
       for (size_t f = 0; f < c.flows.size(); ++f)
-        if (c.flows[f].name == name) {
-          fed.push_back(static_cast<int>(f));
-          for (const auto& p : m.flows[f].pending)
-            for (AgentKind k : p.kinds) queued += Profile(k).persons;
-        }
-    // People on their way count as if there: released from a fed flow, not yet in the region,
-    // and not overdue (twice the walk from their source at 0.7 m/s, + 5 s).
-    double upstream = 0.0;
-    for (size_t i = 0; i < states_.size(); ++i) {
-      const Impl::Agent& a = m.agents[i];
-      if (!states_[i].active || a.flow < 0 || (a.entered >> d & 1u) ||
-          std::find(fed.begin(), fed.end(), a.flow) == fed.end())
-        continue;
-      const double walk_s =
-          (dc.region.Centroid() - c.flows[a.flow].source.Centroid()).norm() / 0.7;
-      if (time_s_ - a.arrival_s < 2.0 * walk_s + 5.0) upstream += Profile(states_[i].kind).persons;
+        if (c.flows[f].name == name) fed.push_back(static_cast<int>(f));
+    const double area = dc.region.Area_m2();
+    const double target = dc.TargetAt(time_s_) * area;
+    const double now = Density(dc.region) * area;
+    const double rate = target / ctl.residence_s * std::clamp(1.0 + (target - now) / std::max(target, 1.0), 0.0, 3.0);
+    ctl.credit = std::min(ctl.credit + rate * h, 12.0);
+    if (getenv("CROWD_DEBUG") && std::fmod(time_s_ + 100.0, 1.0) < h - 1e-9) {
+      int active = 0;
+      for (const auto& st : states_) active += st.active;
+      double q = 0;
+      for (int f : fed) for (const auto& p : m.flows[f].pending) q += p.kinds.size();
+      fprintf(stderr, "t %.2f n %.1f target %.1f res %.2f rate %.2f queued %.0f active %d\n", time_s_, now, target, ctl.residence_s, rate, q, active);
     }
-    // Those waiting or on their way count a tenth: at full weight the region settles below
-    // the target by what is in transit (a queue forms at its entrance when it is dense); a
-    // tenth keeps a damping term that bounds the overshoot.
-    double missing = dc.TargetAt(time_s_) * dc.region.Area_m2() -
-                     Density(dc.region) * dc.region.Area_m2() - kTransitWeight * (queued + upstream);
-    while (missing > 0.0) {
+    while (ctl.credit > 0.0) {
       // The flow with the fewest persons waiting gets the next party (file order breaks ties).
       int best = -1;
       double best_waiting = kMaxWaiting;
       for (int f : fed) {
-        if (time_s_ < c.flows[f].start_s || time_s_ > c.flows[f].stop_s) continue;
+        if ((c.flows[f].start_s > 0.0 && time_s_ < c.flows[f].start_s) || time_s_ > c.flows[f].stop_s)
+          continue;
         double waiting = 0.0;
         for (const auto& p : m.flows[f].pending)
           for (AgentKind k : p.kinds) waiting += Profile(k).persons;
@@ -797,7 +816,7 @@ void Crowd::RunFlows(double h) {
       }
       if (best < 0) break;
       m.flows[best].pending.push_back({DrawParty(c.flows[best], m.flows[best].rng)});
-      for (AgentKind k : m.flows[best].pending.back().kinds) missing -= Profile(k).persons;
+      for (AgentKind k : m.flows[best].pending.back().kinds) ctl.credit -= Profile(k).persons;
     }
   }
   // Waiting parties enter as soon as there is room at the source (first come, first served).
@@ -832,7 +851,7 @@ void Crowd::Integrate(double h) {
     if (!a.social || !st.active) continue;
     // Desired velocity (HM95 eq. 2): towards the current waypoint at v⁰; standing and stopped
     // agents hold their anchor (they step back to it when pushed).
-    const bool holding = a.standing || a.stop_until > time_s_ - 1e-9;
+    const bool holding = a.standing || a.stop_until > time_s_ - 1e-9 || (time_s_ <= 0.0 && a.flow < 0);
     Eigen::Vector2d e(std::cos(st.heading_rad), std::sin(st.heading_rad));
     Eigen::Vector2d v_desired(0, 0);
     if (holding) {
@@ -945,7 +964,9 @@ void Crowd::Integrate(double h) {
     AgentState& st = states_[i];
     if (!a.social || !st.active) continue;
     st.v_W += a.accel * h;
-    const double cap = a.standing || a.stop_until > time_s_ ? 0.6 : sf.max_speed_factor * a.v0;
+    const double cap = a.standing || a.stop_until > time_s_ || (time_s_ <= 0.0 && a.flow < 0)
+                           ? 0.6
+                           : sf.max_speed_factor * a.v0;
     const double speed = st.v_W.norm();
     if (speed > cap) st.v_W *= cap / speed;
     a.accel = st.p_W;  // remember the start of the step (for the velocity after projection)
@@ -1048,20 +1069,33 @@ void Crowd::FollowRoutes() {
     Impl::Agent& a = m.agents[i];
     AgentState& st = states_[i];
     if (!a.social || !st.active || a.standing || a.route.empty()) continue;
-    for (size_t d = 0; d < m.config.density.size() && d < 32; ++d)
-      if (m.config.density[d].region.Contains(st.p_W)) a.entered |= 1u << d;
+    for (size_t d = 0; d < m.config.density.size() && d < 32; ++d) {
+      const bool inside = m.config.density[d].region.Contains(st.p_W);
+      const bool was = a.inside >> d & 1u;
+      if (inside && !was) a.entry_s[d] = time_s_;
+      // Stays feed the controller's estimate (a running mean over about 20 people).
+      if (!inside && was) {
+        Impl::Control& ctl = m.control[d];
+        ctl.residence_s += 0.05 * (std::max(0.5, time_s_ - a.entry_s[d]) - ctl.residence_s);
+      }
+      a.inside = inside ? a.inside | 1u << d : a.inside & ~(1u << d);
+    }
     if (a.stop_until > 0.0 && a.stop_until <= time_s_) a.stop_until = -1.0;  // resumes
     if (a.has_sink && a.waypoint + 1 == a.route.size() && a.sink.Contains(st.p_W)) {
       Deactivate(static_cast<int>(i));
       continue;
     }
-    const double d = (a.route[a.waypoint] - st.p_W).norm();
+    const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
+    const double d = to.norm();
     const bool last = a.waypoint + 1 == a.route.size();
     if (!last) {
       if (d < kWaypointReach_m) ++a.waypoint;
       continue;
     }
-    if (d > kGoalReach_m) continue;
+    // A goal point that a wall, a pillar or others keep it from counts as reached once it is
+    // close and no longer getting closer.
+    const bool blocked = d < kWaypointReach_m && st.v_W.dot(to) < 0.05 * d;
+    if (d > kGoalReach_m && !(blocked && a.end != PathEnd::kStop)) continue;
     switch (a.end) {
       case PathEnd::kStop:
         break;

@@ -157,6 +157,10 @@ struct CrowdConfig {
   std::vector<FlowSpec> flows;
   std::vector<DensityControl> density;
   double substep_s = 0.02;  ///< Longest integration step (s).
+  /// Crowd time simulated before t = 0 (the first frame), so that flows have filled the
+  /// hall: flows run from the start of the warm-up (unless their start_s is later); agents
+  /// from the file wait for t = 0; events keep their times.
+  double warmup_s = 0.0;
   int projection_iterations = 10;
   int first_arrival_id = 100000;   ///< Ids of people arriving from flows.
   int first_flow_group_id = 10000; ///< Group ids of parties arriving from flows.

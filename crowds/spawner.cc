@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "crowds/kinds.h"
 
 namespace crowdbench::crowds {
 namespace {
@@ -49,14 +50,23 @@ std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& c, uint64_t seed) {
   CB_CHECK(size.x() > 0 && size.y() > 0, "spawner.region_m: max must exceed min in x and y");
   CB_CHECK(size.norm() > c.min_leg_m, "spawner.region_m is too small for walks of "
                                           << c.min_leg_m << " m");
+  double total = 0.0;
+  for (double w : c.kind_weights) total += w;
+  CB_CHECK(total > 0.0, "spawner.kinds needs a positive weight");
   Rng rng(seed);
   std::vector<AgentSpec> out;
   for (int i = 0; i < c.count; ++i) {
     AgentSpec s;
     s.id = c.first_id + i;
+    s.motion = c.motion;
+    // Social-force walkers turn 0.5 m inside the region's edge (a wall there keeps them off
+    // any point closer to it).
+    const double inset = c.motion == Motion::kSocialForce
+                             ? std::min(0.5, 0.25 * std::min(size.x(), size.y()))
+                             : 0.0;
     auto point = [&] {
-      return Eigen::Vector2d(rng.Uniform(c.region_min_m.x(), c.region_max_m.x()),
-                             rng.Uniform(c.region_min_m.y(), c.region_max_m.y()));
+      return Eigen::Vector2d(rng.Uniform(c.region_min_m.x() + inset, c.region_max_m.x() - inset),
+                             rng.Uniform(c.region_min_m.y() + inset, c.region_max_m.y() - inset));
     };
     Eigen::Vector2d a = point(), b = point();
     for (int tries = 0; (b - a).norm() < c.min_leg_m; ++tries) {
@@ -69,6 +79,54 @@ std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& c, uint64_t seed) {
     s.speed_mps = std::clamp(rng.Normal(c.speed_mean_mps, c.speed_sd_mps), 0.5, 2.0);
     s.height_m = std::clamp(rng.Normal(c.height_mean_m, c.height_sd_m), 1.45, 2.0);
     s.appearance = RandomAppearance(rng);
+    if (total != c.kind_weights[0]) {  // a mix of kinds: a separate draw, so person-only
+      double u = rng.Uniform() * total;  // crowds keep their numbers
+      for (int k = 0; k < kAgentKindCount; ++k)
+        if (c.kind_weights[k] > 0.0 && (u -= c.kind_weights[k]) < 0.0) {
+          s.kind = static_cast<AgentKind>(k);
+          break;
+        }
+      if (s.kind != AgentKind::kPerson) {
+        const KindProfile& p = Profile(s.kind);
+        s.height_m = std::clamp(rng.Normal(p.height_mean_m, p.height_sd_m), p.height_min_m, p.height_max_m);
+        s.speed_mps = p.walks ? std::clamp(rng.Normal(p.speed_mean_mps, p.speed_sd_mps),
+                                           p.speed_min_mps, p.speed_max_mps)
+                              : 0.0;
+        if (!p.walks) s.path_m = {a};
+      }
+      s.second_appearance = RandomAppearance(rng);
+    }
+    if (c.motion == Motion::kSocialForce) {
+      // Start on free floor: the first point is redrawn until the footprint (facing the
+      // second point) clears every earlier agent's by 2 cm and lies inside the region.
+      auto discs = [](const AgentSpec& a) {
+        std::vector<std::pair<Eigen::Vector2d, double>> out;
+        Eigen::Vector2d f(1, 0);
+        if (a.path_m.size() > 1 && (a.path_m[1] - a.path_m[0]).norm() > 1e-9)
+          f = (a.path_m[1] - a.path_m[0]).normalized();
+        for (const FootprintDisc& d : Footprint(a.kind, a.height_m))
+          out.emplace_back(a.path_m[0] + d.forward_m * f, d.radius_m);
+        return out;
+      };
+      auto clear = [&](const AgentSpec& a) {
+        for (const auto& [q, r] : discs(a)) {
+          if ((q.array() - r < c.region_min_m.array()).any() || (q.array() + r > c.region_max_m.array()).any())
+            return false;
+          for (const AgentSpec& o : out) {
+            if ((o.path_m[0] - q).norm() > 2.0) continue;
+            for (const auto& [qo, ro] : discs(o))
+              if ((qo - q).norm() < r + ro + 0.02) return false;
+          }
+        }
+        return true;
+      };
+      int tries = 0;
+      while (!clear(s)) {
+        CB_CHECK(++tries < 20000, "spawner: no free floor left for agent "
+                                      << i << " of " << c.count << " (the region is too crowded)");
+        s.path_m[0] = point();
+      }
+    }
     out.push_back(std::move(s));
   }
   return out;

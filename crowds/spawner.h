@@ -4,6 +4,7 @@
 // the spawned ones.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -22,10 +23,16 @@ struct SpawnerConfig {
   double height_sd_m = 0.09;
   double min_leg_m = 2.0;        ///< Shortest distance between a walker's two turning points.
   int first_id = 1000;           ///< Ids of spawned agents start here.
+  /// Scripted: exact back-and-forth walks that may pass through each other. Social force: they
+  /// start on free floor (no footprint overlaps) and avoid each other on the way.
+  Motion motion = Motion::kScripted;
+  /// Share of each kind (AgentKind order); person only by default. Kinds other than person
+  /// take their speed and stature from crowds/kinds.h.
+  std::array<double, kAgentKindCount> kind_weights{1, 0, 0, 0, 0, 0, 0};
 };
 
 /// Agents walking back and forth between two random points of the region.
-/// Speeds are clamped to [0.5, 2.0] m/s and heights to [1.45, 2.0] m.
+/// Adults' speeds are clamped to [0.5, 2.0] m/s and heights to [1.45, 2.0] m.
 std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& config, uint64_t seed);
 
 /// Clothing in varied colours (saturated shirts, darker trousers), a skin tone and a hair colour

@@ -44,6 +44,8 @@ struct TruthFrame {
   int index = 0;
   double t_s = 0.0;
   std::vector<AgentTruth> agents;  ///< One per body (see AgentTruth::active).
+  /// Persons per m² in each density-controlled region (scenario order) and its target now.
+  std::vector<double> density_ppm2, density_target_ppm2;
   int overlapping_pairs = 0;       ///< Agent pairs whose footprints overlap by more than 1 mm.
   double max_overlap_m = 0.0;      ///< Deepest footprint overlap (m).
 };

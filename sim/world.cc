@@ -202,6 +202,10 @@ TruthFrame World::Truth(int frame_index) const {
   const crowds::FootprintOverlap overlap = crowd_->Overlap();
   t.overlapping_pairs = overlap.pairs;
   t.max_overlap_m = overlap.max_depth_m;
+  for (const crowds::DensityControl& d : config_.crowd.density) {
+    t.density_ppm2.push_back(crowd_->Density(d.region));
+    t.density_target_ppm2.push_back(d.TargetAt(t.t_s));
+  }
   const Eigen::Isometry3d X_CW = config_.camera.X_WC().inverse();
   const auto& states = crowd_->states();
   for (size_t i = 0; i < states.size(); ++i) {

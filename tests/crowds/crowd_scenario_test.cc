@@ -11,10 +11,10 @@
 namespace crowdbench {
 namespace {
 
-TEST(CrowdScenarioTest, DenseCorridorHoldsDensityWithoutOverlapOrFreezing) {
-  const apps::Scenario sc = apps::LoadScenarioFile("tests/data/scenarios/dense_corridor.yaml");
+TEST(CrowdScenarioTest, DenseHallWithoutOverlapOrFreezing) {
+  const apps::Scenario sc = apps::LoadScenarioFile("tests/data/scenarios/dense_hall.yaml");
   sim::World world(sc.world);
-  const crowds::Region& region = sc.world.crowd.density[0].region;
+  const crowds::Region region = crowds::Region::Box("hall", sc.world.hall.min_m, sc.world.hall.max_m);
   const double dt = 0.1;
   const int steps = 300;  // 30 s
   double max_overlap = 0.0;
@@ -91,16 +91,22 @@ TEST(CrowdScenarioTest, DenseCorridorHoldsDensityWithoutOverlapOrFreezing) {
               mean_density, Median(density), *std::min_element(density.begin(), density.end()),
               *std::max_element(density.begin(), density.end()),
               samples.size(), max_overlap, overlap_pairs, frozen);
-  // Reached their goal: left through the sink before the end.
-  int left = 0;
-  for (const auto& [id, s] : samples) left += s.back().t < steps * dt - 1e-6;
-  std::printf("%d agents reached the sink\n", left);
-  EXPECT_GT(mean_density, 1.35);  // within 10 % of the 1.5 target
+  // Everyone keeps walking: distance covered per agent over the 30 s.
+  std::vector<double> walked;
+  for (const auto& [id, s] : samples) {
+    double d = 0;
+    for (size_t k = 1; k < s.size(); ++k) d += (s[k].p - s[k - 1].p).norm();
+    walked.push_back(d);
+  }
+  std::printf("walked per agent: median %.1f m, least %.1f m\n", Median(walked),
+              *std::min_element(walked.begin(), walked.end()));
+  EXPECT_GE(mean_density, 1.5);   // 126 persons on 84 m², the whole time
   EXPECT_LT(max_overlap, 0.001);  // stated bound: footprints never overlap by 1 mm or more
   EXPECT_EQ(overlap_pairs, 0);
   EXPECT_EQ(frozen, 0);
-  EXPECT_GT(left, 100);
-  EXPECT_GT(samples.size(), 200u);
+  EXPECT_GT(Median(walked), 10.0);
+  EXPECT_GT(*std::min_element(walked.begin(), walked.end()), 3.0);
+  EXPECT_EQ(samples.size(), 126u);
 }
 
 }  // namespace

@@ -1,0 +1,59 @@
+# Rush hour in a light-rail station hall (the setting of seed 000): people leave two platforms
+# and cross the hall to two exits, about 70 % of them in groups of 2–6, with wheelchairs,
+# pushed wheelchairs, crutches, walking frames and children among them. The density in the
+# sensor's field of view out to 5 m is held at 1 person/m². Schema: docs/scenario.md.
+name: station_rush_hour
+seed: 2024
+duration_s: 20
+frame_rate_hz: 15
+
+scene:
+  hall:
+    min_m: [-2.0, -8.0]
+    max_m: [20.0, 8.0]
+    wall_height_m: 4.0
+  pillars:
+    - {center_m: [7.0, 4.5], radius_m: 0.35}
+    - {center_m: [7.0, -4.5], radius_m: 0.35}
+    - {center_m: [13.0, 4.5], radius_m: 0.35}
+    - {center_m: [13.0, -4.5], radius_m: 0.35}
+
+sensor:
+  model: kinect_v1
+  position_m: [0.0, 0.0]
+  height_m: 1.2
+  yaw_deg: 0.0
+  pitch_deg: -8.0
+
+# Both platforms are at the far end of the hall; each flow crosses to the exit on the other
+# side of the sensor, so the two streams cross in front of it.
+flows:
+  - name: platform_1
+    source: {min_m: [14.5, 1.5], max_m: [19.5, 7.5]}
+    via_m: [[3.5, 0.8]]
+    sink: {min_m: [-1.8, -7.8], max_m: [0.5, -5.5]}
+    kinds: {person: 0.78, child: 0.06, wheelchair: 0.04, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.04}
+    group_share: 0.7
+  - name: platform_2
+    source: {min_m: [14.5, -7.5], max_m: [19.5, -1.5]}
+    via_m: [[3.5, -0.8]]
+    sink: {min_m: [-1.8, 5.5], max_m: [0.5, 7.8]}
+    kinds: {person: 0.78, child: 0.06, wheelchair: 0.04, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.04}
+    group_share: 0.7
+
+density:
+  - name: sensor_view_5m
+    region: {sensor_range_m: 5.0}
+    target_ppm2: 1.0
+    flows: [platform_1, platform_2]
+
+crowd:
+  warmup_s: 30           # the hall has filled before the first frame
+
+perception:
+  methods: [euclidean_clusters]
+
+scoring:
+  match_radius_m: 0.5
+  min_visibility: 0.25
+  min_visible_px: 150
