@@ -988,7 +988,9 @@ void FinishCrowd(Scenario* sc, const CrowdFields& cf, const Field& top) {
     sc->world.agents.insert(sc->world.agents.end(), pool.begin(), pool.end());
   }
   try {
-    crowds::Crowd trial(sc->world.agents, c, sc->world.crowd_seed);
+    crowds::CrowdConfig checked = c;
+    checked.warmup_s = 0.0;  // the checks are made at construction
+    crowds::Crowd trial(sc->world.agents, checked, sc->world.crowd_seed);
   } catch (const Error& e) {
     const std::string msg = e.what();
     size_t k = 0;

@@ -26,18 +26,16 @@ sensor:
   pitch_deg: -8.0
 
 # Both platforms are at the far end of the hall; each flow crosses to the exit on the other
-# side of the sensor, so the two streams cross in front of it.
+# side of the sensor, so the two streams cross in front of it, 4–8 m away.
 flows:
   - name: platform_1
     source: {min_m: [14.5, 1.5], max_m: [19.5, 7.5]}
-    via_m: [[3.5, 0.8]]
-    sink: {min_m: [-1.8, -7.8], max_m: [0.5, -5.5]}
+    sink: {min_m: [-1.9, -5.5], max_m: [-1.0, -2.5]}
     kinds: {person: 0.78, child: 0.06, wheelchair: 0.04, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.04}
     group_share: 0.7
   - name: platform_2
     source: {min_m: [14.5, -7.5], max_m: [19.5, -1.5]}
-    via_m: [[3.5, -0.8]]
-    sink: {min_m: [-1.8, 5.5], max_m: [0.5, 7.8]}
+    sink: {min_m: [-1.9, 2.5], max_m: [-1.0, 5.5]}
     kinds: {person: 0.78, child: 0.06, wheelchair: 0.04, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.04}
     group_share: 0.7
 

@@ -779,10 +779,12 @@ void Crowd::RunFlows(double h) {
   }
   // Density control (per region): parties are released at the rate that keeps the region at
   // its target, N / T with N the target count and T the measured mean time a person stays in
-  // the region, scaled by 1 + (N − n) / N for the deficit (clamped to [0, 3]); each fed flow
+  // the region, scaled by 1 + g (N − n) / N for the deficit (g = 0.3, clamped to [0.25, 2]:
+  // the walk from the source delays every correction, so a strong gain overshoots); each fed flow
   // keeps at most kMaxWaiting persons queued at its source. A rate, not a count: the walk from
   // the source delays every release, and a count-driven release would arrive in waves.
   constexpr double kMaxWaiting = 8.0;
+  constexpr double kDeficitGain = 0.3;
   for (size_t d = 0; d < c.density.size(); ++d) {
     const DensityControl& dc = c.density[d];
     Impl::Control& ctl = m.control[d];
@@ -793,7 +795,8 @@ void Crowd::RunFlows(double h) {
     const double area = dc.region.Area_m2();
     const double target = dc.TargetAt(time_s_) * area;
     const double now = Density(dc.region) * area;
-    const double rate = target / ctl.residence_s * std::clamp(1.0 + (target - now) / std::max(target, 1.0), 0.0, 3.0);
+    const double rate = target / ctl.residence_s *
+                        std::clamp(1.0 + kDeficitGain * (target - now) / std::max(target, 1.0), 0.25, 2.0);
     ctl.credit = std::min(ctl.credit + rate * h, 12.0);
     if (getenv("CROWD_DEBUG") && std::fmod(time_s_ + 100.0, 1.0) < h - 1e-9) {
       int active = 0;
