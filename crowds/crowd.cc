@@ -239,6 +239,7 @@ struct Crowd::Impl {
   SpatialGrid grid;
   std::vector<Eigen::Vector2d> positions;  // scratch for the grid
   double search_radius_m = 3.0;
+  std::vector<double> reach_m;  // per agent, this step
   double max_bound_r = 0.3;
 };
 
@@ -842,6 +843,14 @@ void Crowd::Integrate(double h) {
   for (size_t i = 0; i < n; ++i)
     m.positions[i] = states_[i].active ? states_[i].p_W : Eigen::Vector2d(NAN, NAN);
   m.grid.Build(m.positions, std::max(1.0, 0.5 * m.search_radius_m));
+  // How far each agent's potential reaches this step: |r| beyond which b > b_cut for its step
+  // y = v Δt (HM95 eq. 4), plus its footprint.
+  const double b_cut = -sf.agent_range_m * std::log(sf.potential_cutoff);
+  m.reach_m.resize(n);
+  for (size_t j = 0; j < n; ++j) {
+    const double y = states_[j].v_W.norm() * sf.step_time_s;
+    m.reach_m[j] = 0.5 * (y + std::sqrt(4.0 * b_cut * b_cut + y * y)) + m.agents[j].bound_r;
+  }
   const double cos_view = std::cos(0.5 * sf.view_angle_deg * kDegToRad);
   const double half_vision = sf.group_vision_deg * kDegToRad;
   const int fluct_slot = static_cast<int>(std::floor(time_s_ / kFluctuationPeriod_s));
@@ -877,7 +886,9 @@ void Crowd::Integrate(double h) {
     m.grid.ForEachCandidate(st.p_W, m.search_radius_m, [&](int j) {
       if (j == static_cast<int>(i) || !states_[j].active) return;
       const AgentState& sj = states_[j];
-      if ((sj.p_W - st.p_W).squaredNorm() > m.search_radius_m * m.search_radius_m) return;
+      // β's potential reaches as far as its own step allows (see search_radius_m).
+      const double reach = m.reach_m[j] + a.bound_r;
+      if ((sj.p_W - st.p_W).squaredNorm() > reach * reach) return;
       double best_gap = kInf;
       Eigen::Vector2d best_d(1, 0);
       ForEachDisc(a.discs, st.p_W, st.heading_rad, [&](const Eigen::Vector2d& qi, double ri) {
