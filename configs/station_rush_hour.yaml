@@ -13,10 +13,10 @@ scene:
     max_m: [20.0, 8.0]
     wall_height_m: 4.0
   pillars:
-    - {center_m: [7.0, 4.5], radius_m: 0.35}
-    - {center_m: [7.0, -4.5], radius_m: 0.35}
-    - {center_m: [13.0, 4.5], radius_m: 0.35}
-    - {center_m: [13.0, -4.5], radius_m: 0.35}
+    - {center_m: [12.0, 4.5], radius_m: 0.35}
+    - {center_m: [12.0, -4.5], radius_m: 0.35}
+    - {center_m: [16.0, 4.5], radius_m: 0.35}
+    - {center_m: [16.0, -4.5], radius_m: 0.35}
 
 sensor:
   model: kinect_v1
@@ -25,17 +25,20 @@ sensor:
   yaw_deg: 0.0
   pitch_deg: -8.0
 
-# Both platforms are at the far end of the hall; each flow crosses to the exit on the other
-# side of the sensor, so the two streams cross in front of it, 4–8 m away.
+# People step off the two platform stairs (6.5–10 m ahead of the sensor) and walk through the
+# hall towards the two exits beside the sensor; the streams come at it side by side and part
+# 4 m in front of it.
 flows:
   - name: platform_1
-    source: {min_m: [14.5, 1.5], max_m: [19.5, 7.5]}
-    sink: {min_m: [-1.9, -5.5], max_m: [-1.0, -2.5]}
+    source: {min_m: [6.5, 1.0], max_m: [10.0, 7.5]}
+    via_m: [[4.0, 0.9]]
+    sink: {min_m: [-1.9, 3.5], max_m: [-1.0, 6.0]}
     kinds: {person: 0.78, child: 0.06, wheelchair: 0.04, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.04}
     group_share: 0.7
   - name: platform_2
-    source: {min_m: [14.5, -7.5], max_m: [19.5, -1.5]}
-    sink: {min_m: [-1.9, 2.5], max_m: [-1.0, 5.5]}
+    source: {min_m: [6.5, -7.5], max_m: [10.0, -1.0]}
+    via_m: [[4.0, -0.9]]
+    sink: {min_m: [-1.9, -6.0], max_m: [-1.0, -3.5]}
     kinds: {person: 0.78, child: 0.06, wheelchair: 0.04, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.04}
     group_share: 0.7
 
@@ -46,7 +49,7 @@ density:
     flows: [platform_1, platform_2]
 
 crowd:
-  warmup_s: 30           # the hall has filled before the first frame
+  warmup_s: 60           # the hall has filled and the density settled before the first frame
 
 perception:
   methods: [euclidean_clusters]

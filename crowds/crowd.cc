@@ -207,8 +207,8 @@ struct Crowd::Impl {
     double bound_r = 0.3;
     const KindProfile* profile = nullptr;
     Eigen::Vector2d accel{0, 0};
-    uint32_t inside = 0;        // bit d: inside density region d
-    std::array<double, 32> entry_s{};  // when it entered density region d
+    uint32_t crosses = 0;  // bit d: its route passes through density region d
+    uint32_t entered = 0;  // bit d: has been inside density region d since it arrived
   };
   struct Flow {
     Rng rng{1};
@@ -230,8 +230,9 @@ struct Crowd::Impl {
   size_t next_event = 0;
   std::vector<Flow> flows;
   struct Control {
-    double residence_s = 5.0;  // mean time a person stays in the region (running estimate)
-    double credit = 0.0;       // persons due for release
+    double set_point = 0.0;   // inner loop's target count (adapted by the outer loop)
+    double mean_count = 0.0;  // running mean of persons in the region
+    double start_s = 0.0;
   };
   std::vector<Control> control;  // per density region
   int next_arrival_id = 0;
@@ -437,8 +438,7 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
   CB_CHECK(c.density.size() <= 32, "at most 32 density regions");
   m.control.resize(c.density.size());
   for (size_t d = 0; d < c.density.size(); ++d) {
-    // First guess of the stay: crossing the region's diameter at 1 m/s.
-    m.control[d].residence_s = std::max(1.0, std::sqrt(c.density[d].region.Area_m2()));
+    m.control[d].start_s = -c.warmup_s;
   }
   for (const DensityControl& d : c.density) {
     CB_CHECK(d.region.polygon_m.size() >= 3 && d.region.Area_m2() > 0.0,
@@ -669,16 +669,15 @@ bool Crowd::PlaceParty(int flow, const std::vector<AgentKind>& kinds, const Regi
   Impl& m = *impl_;
   const FlowSpec& fs = m.config.flows[flow];
   Impl::Flow& fl = m.flows[flow];
-  // Bodies: the most recently freed of each kind.
-  std::map<AgentKind, size_t> need;
-  for (AgentKind k : kinds) ++need[k];
-  for (const auto& [k, n] : need)
-    if (fl.free[k].size() < n) return false;
+  // Bodies: the most recently freed of each kind. A member whose kind has no free body comes
+  // as a pedestrian instead (a rare kind's few bodies would otherwise hold up the queue).
   std::vector<int> bodies;
   {
     std::map<AgentKind, size_t> taken;
     for (AgentKind k : kinds) {
+      if (fl.free[k].size() <= taken[k]) k = AgentKind::kPerson;
       const auto& list = fl.free[k];
+      if (list.size() <= taken[k]) return false;
       bodies.push_back(list[list.size() - 1 - taken[k]++]);
     }
   }
@@ -747,7 +746,16 @@ bool Crowd::PlaceParty(int flow, const std::vector<AgentKind>& kinds, const Regi
       a.end = PathEnd::kLeave;
       a.sink = fs.sink;
       a.has_sink = true;
-      a.inside = 0;
+      a.entered = 0;
+      a.crosses = 0;
+      for (size_t d = 0; d < m.config.density.size() && d < 32; ++d)
+        for (size_t w = 1; w < a.route.size() && !(a.crosses >> d & 1u); ++w) {
+          const Eigen::Vector2d seg = a.route[w] - a.route[w - 1];
+          const int samples = 1 + static_cast<int>(seg.norm() / 0.25);
+          for (int k = 0; k <= samples; ++k)
+            if (m.config.density[d].region.Contains(a.route[w - 1] + seg * (double(k) / samples)))
+              a.crosses |= 1u << d;
+        }
       AgentState& st = states_[b];
       st = AgentState{};
       st.id = m.next_arrival_id++;
@@ -778,14 +786,19 @@ void Crowd::RunFlows(double h) {
       fl.next_arrival_s += -std::log(1.0 - fl.rng.Uniform()) / party_rate;
     }
   }
-  // Density control (per region): parties are released at the rate that keeps the region at
-  // its target, N / T with N the target count and T the measured mean time a person stays in
-  // the region, scaled by 1 + g (N − n) / N for the deficit (g = 0.3, clamped to [0.25, 2]:
-  // the walk from the source delays every correction, so a strong gain overshoots); each fed flow
-  // keeps at most kMaxWaiting persons queued at its source. A rate, not a count: the walk from
-  // the source delays every release, and a count-driven release would arrive in waves.
+  // Density control (per region), two loops:
+  //  - inner (fast): parties are released while n + w (q + u) < N', n the persons in the
+  //    region, q those queued at the fed flows' sources and u those walking towards it
+  //    (released by a fed flow, route through the region, not in it yet), w = 1 — the people
+  //    on their way predict the count, so releases do not come in waves;
+  //  - outer (slow): the set point N' adapts until the region's running mean n̄ (5 s) equals
+  //    the target N, dN'/dt = N' ln(N / n̄) / τ with τ = 30 s, N' within [0.5, 4] N — it
+  //    removes the bias the prediction leaves (people on the way are not yet inside).
+  // Each fed flow keeps at most kMaxWaiting persons queued.
   constexpr double kMaxWaiting = 8.0;
-  constexpr double kDeficitGain = 0.3;
+  constexpr double kTransitWeight = 1.0;
+  constexpr double kMeanWindow_s = 5.0;
+  constexpr double kAdaptation_s = 30.0;
   for (size_t d = 0; d < c.density.size(); ++d) {
     const DensityControl& dc = c.density[d];
     Impl::Control& ctl = m.control[d];
@@ -796,17 +809,24 @@ void Crowd::RunFlows(double h) {
     const double area = dc.region.Area_m2();
     const double target = dc.TargetAt(time_s_) * area;
     const double now = Density(dc.region) * area;
-    const double rate = target / ctl.residence_s *
-                        std::clamp(1.0 + kDeficitGain * (target - now) / std::max(target, 1.0), 0.25, 2.0);
-    ctl.credit = std::min(ctl.credit + rate * h, 12.0);
-    if (getenv("CROWD_DEBUG") && std::fmod(time_s_ + 100.0, 1.0) < h - 1e-9) {
-      int active = 0;
-      for (const auto& st : states_) active += st.active;
-      double q = 0;
-      for (int f : fed) for (const auto& p : m.flows[f].pending) q += p.kinds.size();
-      fprintf(stderr, "t %.2f n %.1f target %.1f res %.2f rate %.2f queued %.0f active %d\n", time_s_, now, target, ctl.residence_s, rate, q, active);
+    ctl.mean_count += (now - ctl.mean_count) * std::min(1.0, h / kMeanWindow_s);
+    if (ctl.set_point <= 0.0) ctl.set_point = target;
+    if (time_s_ > ctl.start_s + kMeanWindow_s)
+      ctl.set_point *= std::exp(std::log(std::max(target, 0.5) / std::max(ctl.mean_count, 0.5)) *
+                                h / kAdaptation_s);
+    ctl.set_point = std::clamp(ctl.set_point, 0.5 * target, 4.0 * target);
+    double queued = 0.0, upstream = 0.0;
+    for (int f : fed)
+      for (const auto& p : m.flows[f].pending)
+        for (AgentKind k : p.kinds) queued += Profile(k).persons;
+    for (size_t i = 0; i < states_.size(); ++i) {
+      const Impl::Agent& a = m.agents[i];
+      if (states_[i].active && a.flow >= 0 && (a.crosses >> d & 1u) && !(a.entered >> d & 1u) &&
+          std::find(fed.begin(), fed.end(), a.flow) != fed.end())
+        upstream += Profile(states_[i].kind).persons;
     }
-    while (ctl.credit > 0.0) {
+    double missing = ctl.set_point - now - kTransitWeight * (queued + upstream);
+    while (missing > 0.0) {
       // The flow with the fewest persons waiting gets the next party (file order breaks ties).
       int best = -1;
       double best_waiting = kMaxWaiting;
@@ -820,7 +840,8 @@ void Crowd::RunFlows(double h) {
       }
       if (best < 0) break;
       m.flows[best].pending.push_back({DrawParty(c.flows[best], m.flows[best].rng)});
-      for (AgentKind k : m.flows[best].pending.back().kinds) ctl.credit -= Profile(k).persons;
+      for (AgentKind k : m.flows[best].pending.back().kinds)
+        missing -= kTransitWeight * Profile(k).persons;
     }
   }
   // Waiting parties enter as soon as there is room at the source (first come, first served).
@@ -1083,17 +1104,8 @@ void Crowd::FollowRoutes() {
     Impl::Agent& a = m.agents[i];
     AgentState& st = states_[i];
     if (!a.social || !st.active || a.standing || a.route.empty()) continue;
-    for (size_t d = 0; d < m.config.density.size() && d < 32; ++d) {
-      const bool inside = m.config.density[d].region.Contains(st.p_W);
-      const bool was = a.inside >> d & 1u;
-      if (inside && !was) a.entry_s[d] = time_s_;
-      // Stays feed the controller's estimate (a running mean over about 20 people).
-      if (!inside && was) {
-        Impl::Control& ctl = m.control[d];
-        ctl.residence_s += 0.05 * (std::max(0.5, time_s_ - a.entry_s[d]) - ctl.residence_s);
-      }
-      a.inside = inside ? a.inside | 1u << d : a.inside & ~(1u << d);
-    }
+    for (size_t d = 0; d < m.config.density.size() && d < 32; ++d)
+      if (m.config.density[d].region.Contains(st.p_W)) a.entered |= 1u << d;
     if (a.stop_until > 0.0 && a.stop_until <= time_s_) a.stop_until = -1.0;  // resumes
     if (a.has_sink && a.waypoint + 1 == a.route.size() && a.sink.Contains(st.p_W)) {
       Deactivate(static_cast<int>(i));
@@ -1103,7 +1115,11 @@ void Crowd::FollowRoutes() {
     const double d = to.norm();
     const bool last = a.waypoint + 1 == a.route.size();
     if (!last) {
-      if (d < kWaypointReach_m) ++a.waypoint;
+      // Reached when near, or once past the line through it across the way in (walkers in a
+      // stream pass a waypoint side by side rather than all through one point).
+      const Eigen::Vector2d in = a.waypoint > 0 ? Eigen::Vector2d(a.route[a.waypoint] - a.route[a.waypoint - 1])
+                                                : Eigen::Vector2d(-to);
+      if (d < kWaypointReach_m || (-to).dot(in) > 0.0) ++a.waypoint;
       continue;
     }
     // A goal point that a wall, a pillar or others keep it from counts as reached once it is

@@ -7,8 +7,10 @@
 #include <unordered_map>
 
 #include "common/error.h"
+#include "common/rng.h"
 #include "crowds/body.h"
 #include "crowds/kinds.h"
+#include "crowds/spawner.h"
 
 namespace crowdbench::sim {
 namespace {
@@ -134,6 +136,9 @@ World::World(const WorldConfig& config) : config_(config) {
                            << crowds::JointCount(config_.agents[i].kind));
     agent_qpos_.push_back(first_joint >= 0 ? model_->jnt_qposadr[first_joint] : 0);
     root_agent[body] = static_cast<int>(i);
+    agent_body_.push_back(body);
+    shown_id_.push_back(config_.agents[i].id);
+    shown_look_.push_back(config_.agents[i].appearance);
   }
   geom_agent_.assign(model_->ngeom, -1);
   geom_hides_.assign(model_->ngeom, Hides::kAlways);
@@ -162,6 +167,14 @@ void World::WritePoses() {
   const auto& states = crowd_->states();
   for (size_t i = 0; i < states.size(); ++i) {
     const crowds::AgentState& s = states[i];
+    // A pooled body that carries a new arrival gets new clothes (its pattern and size stay).
+    if (s.active && s.id != shown_id_[i]) {
+      Rng rng(StreamSeed(config_.crowd_seed, "arrival.appearance") ^ Mix64(static_cast<uint64_t>(s.id)));
+      crowds::Appearance look = crowds::RandomAppearance(rng);
+      look.pattern = shown_look_[i].pattern;
+      Recolour(i, look);
+      shown_id_[i] = s.id;
+    }
     mjtNum* pos = data_->mocap_pos + 3 * agent_mocap_[i];
     mjtNum* quat = data_->mocap_quat + 4 * agent_mocap_[i];
     pos[0] = s.p_W.x();
@@ -193,6 +206,27 @@ void World::WritePoses() {
   data_->time = crowd_->time_s();
   mj_kinematics(model_, data_);
   mj_camlight(model_, data_);
+}
+
+// Geoms wear the colour of one appearance slot (shirt, trousers, skin, hair): a geom whose
+// colour is the old slot's takes the new one. Aids and the seated person keep theirs.
+void World::Recolour(size_t agent, const crowds::Appearance& look) {
+  const crowds::Appearance& old = shown_look_[agent];
+  const std::pair<const Eigen::Vector3f*, const Eigen::Vector3f*> slots[] = {
+      {&old.shirt_rgb, &look.shirt_rgb}, {&old.trousers_rgb, &look.trousers_rgb},
+      {&old.skin_rgb, &look.skin_rgb}, {&old.hair_rgb, &look.hair_rgb}};
+  for (int g = 0; g < model_->ngeom; ++g) {
+    if (model_->body_rootid[model_->geom_bodyid[g]] != agent_body_[agent]) continue;
+    float* rgba = model_->geom_rgba + 4 * g;
+    for (const auto& [from, to] : slots) {
+      if (std::abs(rgba[0] - from->x()) < 2e-3f && std::abs(rgba[1] - from->y()) < 2e-3f &&
+          std::abs(rgba[2] - from->z()) < 2e-3f) {
+        rgba[0] = to->x(), rgba[1] = to->y(), rgba[2] = to->z();
+        break;
+      }
+    }
+  }
+  shown_look_[agent] = look;
 }
 
 TruthFrame World::Truth(int frame_index) const {

@@ -94,6 +94,7 @@ class World {
 
  private:
   void WritePoses();
+  void Recolour(size_t agent, const crowds::Appearance& look);
   WorldConfig config_;
   std::string mjcf_;
   mjModel* model_ = nullptr;
@@ -102,6 +103,9 @@ class World {
   std::unique_ptr<crowds::Crowd> crowd_;
   std::vector<int> agent_mocap_;      // per agent: mocap index
   std::vector<int> agent_qpos_;       // per agent: first qpos address of its joints
+  std::vector<int> agent_body_;       // per agent: root body id
+  std::vector<int> shown_id_;         // per agent: id of the person its body shows
+  std::vector<crowds::Appearance> shown_look_;  // per agent: the colours its body wears now
   std::vector<int> geom_agent_;       // per geom: agent index or -1
   enum class Hides : uint8_t { kNever, kWhenAgentsOutside, kAlways };
   std::vector<Hides> geom_hides_;     // per geom: may it stand between the sensor and an agent

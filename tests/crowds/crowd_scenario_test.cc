@@ -34,12 +34,6 @@ TEST(CrowdScenarioTest, DenseHallWithoutOverlapOrFreezing) {
     max_overlap = std::max(max_overlap, o.max_depth_m);
     overlap_pairs = std::max(overlap_pairs, o.pairs);
     if (k * dt >= 5.0) density.push_back(crowd.Density(region));
-    if (getenv("CROWD_DEBUG") && k % 20 == 0) {
-      int active = 0;
-      for (auto& s : crowd.states()) active += s.active;
-      std::printf("t %.1f density %.2f active %d/%zu overlap %.4f pairs %d\n", k * dt,
-                  crowd.Density(region), active, crowd.states().size(), o.max_depth_m, o.pairs);
-    }
     const auto& st = crowd.states();
     for (size_t i = 0; i < st.size(); ++i) {
       if (!st[i].active) continue;
