@@ -40,5 +40,8 @@ agents:
   - {id: 3, kind: standing, path_m: [[11.0, -1.45]]}
   - {id: 4, motion: social_force, path_m: [[4.0, -0.9], [20.0, -0.9]], speed_mps: 1.4, end: bounce}
 
+crowd:
+  warmup_s: 40           # both flows have filled the corridor before the first frame
+
 perception:
   methods: [euclidean_clusters]

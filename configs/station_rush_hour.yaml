@@ -48,6 +48,24 @@ density:
     target_ppm2: 1.0
     flows: [platform_1, platform_2]
 
+# A family of four walks in from the far end; at 6 s two of them split off to the other exit,
+# and a traveller waiting by the pillar joins the other two at 9 s. Someone stops for 4 s.
+agents:
+  - {id: 1, motion: social_force, path_m: [[15.0, 0.6], [4.0, 0.6], [-1.5, 4.5]], speed_mps: 1.2, end: leave}
+  - {id: 2, motion: social_force, path_m: [[15.0, -0.2], [4.0, 0.6], [-1.5, 4.5]], speed_mps: 1.3, end: leave}
+  - {id: 3, kind: child, motion: social_force, path_m: [[15.8, 0.3], [4.0, 0.6], [-1.5, 4.5]], end: leave}
+  - {id: 4, motion: social_force, path_m: [[15.8, -0.5], [4.0, 0.6], [-1.5, 4.5]], speed_mps: 1.2, end: leave}
+  - {id: 5, motion: social_force, path_m: [[5.5, 2.2]], speed_mps: 1.2}   # waiting
+  - {id: 6, motion: social_force, path_m: [[12.0, -2.0], [3.0, -1.0], [-1.5, -4.5]], speed_mps: 1.1, end: leave}
+
+groups:
+  - {id: 1, agents: [1, 2, 3, 4]}
+
+events:
+  - {time_s: 6.0, type: split, group: 1, agents: [3, 4], new_group: 2, route_m: [[3.0, -0.8], [-1.5, -4.5]]}
+  - {time_s: 9.0, type: join, agent: 5, group: 1}
+  - {time_s: 3.0, type: stop, agent: 6, duration_s: 4.0}
+
 crowd:
   warmup_s: 60           # the hall has filled and the density settled before the first frame
 

@@ -408,6 +408,9 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
         case CrowdEvent::Type::kJoin: {
           CB_CHECK(e.agent_ids.size() == 1, "events[" << k << "]: join takes one agent");
           agent_known(e.agent_ids[0]);
+          CB_CHECK(Profile(specs_[index_of_id[e.agent_ids[0]]].kind).walks,
+                   "events[" << k << "]: agent " << e.agent_ids[0]
+                             << " is of kind standing and cannot walk off with a group");
           group_known(e.group);
           for (auto& [id, members] : groups)
             members.erase(std::remove(members.begin(), members.end(), e.agent_ids[0]),
@@ -629,6 +632,11 @@ void Crowd::RunEvents() {
       }
       case CrowdEvent::Type::kJoin: {
         const int i = IndexOfId(states_, e.agent_ids[0]);
+        // Someone waiting (a one-point path) walks off with the group.
+        Impl::Agent& joiner = m.agents[i];
+        joiner.standing = false;
+        joiner.stop_until = -1.0;
+        if (joiner.v0_own <= 0.0) joiner.v0_own = joiner.profile->speed_mean_mps;
         ge.from_groups = {states_[i].group_id};
         SetGroup(i, e.group);
         adopt(e.group);

@@ -1,6 +1,7 @@
 #include "perception/ground_plane.h"
 
 #include <pcl/ModelCoefficients.h>
+#include <pcl/console/print.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
@@ -13,6 +14,13 @@ std::optional<GroundPlane> FitGroundPlane(const pcl::PointCloud<pcl::PointXYZ>& 
                                           const Eigen::Vector3d& up_C,
                                           const GroundPlaneConfig& config) {
   if (cloud.size() < 3) return std::nullopt;
+  // A view with no floor in it (a crowd right in front of the sensor) is a result here, not an
+  // error: PCL would print one for every such frame.
+  static const bool quiet = [] {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)quiet;
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   seg.setOptimizeCoefficients(true);
   seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
