@@ -8,10 +8,14 @@
 
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/error.h"
 #include "common/files.h"
 #include "common/rng.h"
+#include "crowds/crowd.h"
+#include "crowds/kinds.h"
 
 namespace crowdbench::apps {
 namespace {
@@ -489,6 +493,219 @@ TEST(ScenarioTest, LoopRepeatingItsStartAndPathLikeNamesAreRefused) {
             std::string::npos);
   const Scenario s = ParseScenario("scoring: {require_valid_depth: false}\n", kSource);
   EXPECT_FALSE(s.scoring.require_valid_depth);
+}
+
+}  // namespace
+}  // namespace crowdbench::apps
+
+// ---------------------------------------------------------------------------------------------
+// The crowd sections: groups, events, flows, density and crowd (docs/scenario.md).
+
+namespace crowdbench::apps {
+namespace {
+
+/// Two walking social-force agents (ids 1, 2) and a third one (id 3).
+constexpr const char* kThreeWalkers =
+    "agents:\n"
+    "  - {id: 1, motion: social_force, path_m: [[2, 0], [8, 0]]}\n"
+    "  - {id: 2, motion: social_force, path_m: [[2, 1], [8, 1]]}\n"
+    "  - {id: 3, motion: social_force, path_m: [[2, 2], [8, 2]]}\n";
+
+/// One flow "east" inside the default hall [-2, -8] to [18, 8].
+constexpr const char* kEastFlow =
+    "flows:\n"
+    "  - {name: east, source: {min_m: [0, -2], max_m: [1, 2]}, "
+    "sink: {min_m: [15, -2], max_m: [16, 2]}}\n";
+
+TEST(ScenarioCrowdTest, UnknownEventType) {
+  EXPECT_EQ(ErrorOf("events:\n  - {time_s: 1, type: teleport}\n"),
+            "t.yaml:2:23: events[0].type: unknown value \"teleport\" (allowed: split, merge, "
+            "stop, join)");
+}
+
+TEST(ScenarioCrowdTest, KeyThatDoesNotApplyToTheEventType) {
+  EXPECT_EQ(ErrorOf(std::string(kThreeWalkers) +
+                    "events:\n  - {time_s: 1, type: stop, agent: 1, absorb: 2}\n"),
+            "t.yaml:6:47: events[0].absorb: does not apply to a stop event (keys: time_s, type, "
+            "agent, duration_s)");
+  // A key the type needs is named when it is missing.
+  EXPECT_CONTAINS(ErrorOf("events:\n  - {time_s: 1, type: merge, group: 1}\n"),
+                  "t.yaml:2:5: events[0]: a merge event needs absorb");
+}
+
+TEST(ScenarioCrowdTest, DensityRegionNamingAMissingFlow) {
+  EXPECT_EQ(ErrorOf(std::string(kEastFlow) +
+                    "density:\n"
+                    "  - {name: near, region: {sensor_range_m: 4}, target_ppm2: 0.5, "
+                    "flows: [west]}\n"),
+            "t.yaml:4:73: density[0].flows[0]: no flow is called \"west\" (flows: east)");
+}
+
+TEST(ScenarioCrowdTest, FlowKindsAreCheckedAndStandingIsRefused) {
+  const std::string flow =
+      "flows:\n"
+      "  - name: east\n"
+      "    source: {min_m: [0, -2], max_m: [1, 2]}\n"
+      "    sink: {min_m: [15, -2], max_m: [16, 2]}\n";
+  EXPECT_EQ(ErrorOf(flow + "    kinds: {person: 1, robot: 1}\n"),
+            "t.yaml:5:24: flows[0].kinds.robot: unknown kind (allowed: person, child, "
+            "wheelchair, push_wheelchair, crutches, walking_frame)");
+  EXPECT_EQ(ErrorOf(flow + "    kinds: {standing: 1}\n"),
+            "t.yaml:5:13: flows[0].kinds.standing: unknown kind (allowed: person, child, "
+            "wheelchair, push_wheelchair, crutches, walking_frame)");
+  EXPECT_CONTAINS(ErrorOf(flow + "    kinds: {person: 0}\n"),
+                  "flows[0].kinds: needs at least one kind with a positive weight");
+  // The spawner allows standing.
+  const Scenario s = ParseScenario("spawner: {kinds: {standing: 2, person: 1}}\n", kSource);
+  EXPECT_EQ(s.spawner.kind_weights[static_cast<int>(crowds::AgentKind::kStanding)], 2.0);
+  EXPECT_EQ(s.spawner.kind_weights[static_cast<int>(crowds::AgentKind::kPerson)], 1.0);
+}
+
+TEST(ScenarioCrowdTest, SplitOfAGroupThatNoLongerExistsIsReportedAtTheEvent) {
+  // Events run in time order: group 2 is absorbed at 1 s (events[1]), so the split at 3 s
+  // (events[0]) finds no group 2. The crowd's message is placed at the events[0] element.
+  const std::string yaml = std::string(
+                               "agents:\n"
+                               "  - {id: 1, motion: social_force, path_m: [[2, 0], [8, 0]]}\n"
+                               "  - {id: 2, motion: social_force, path_m: [[2, 1], [8, 1]]}\n"
+                               "  - {id: 3, motion: social_force, path_m: [[2, 2], [8, 2]]}\n"
+                               "  - {id: 4, motion: social_force, path_m: [[2, 3], [8, 3]]}\n") +
+                           "groups:\n"
+                           "  - {id: 1, agents: [1, 2]}\n"
+                           "  - {id: 2, agents: [3, 4]}\n"
+                           "events:\n"
+                           "  - {time_s: 3, type: split, group: 2, agents: [4]}\n"
+                           "  - {time_s: 1, type: merge, group: 1, absorb: 2}\n";
+  EXPECT_EQ(ErrorOf(yaml), "t.yaml:10:5: events[0]: group 2 does not exist at 3 s");
+  // Without the merge the same split is valid.
+  const std::string valid = yaml.substr(0, yaml.rfind("  - {time_s: 1"));
+  const Scenario s = ParseScenario(valid, kSource);
+  ASSERT_EQ(s.world.crowd.events.size(), 1u);
+  EXPECT_EQ(s.world.crowd.events[0].type, crowds::CrowdEvent::Type::kSplit);
+  EXPECT_EQ(s.world.crowd.events[0].group, 2);
+  EXPECT_EQ(s.world.crowd.events[0].agent_ids, std::vector<int>{4});
+}
+
+TEST(ScenarioCrowdTest, GroupNamingAnUnknownAgent) {
+  EXPECT_EQ(ErrorOf(std::string(kThreeWalkers) +
+                    "groups:\n"
+                    "  - {id: 4, agents: [1, 2]}\n"
+                    "  - {id: 5, agents: [3, 99]}\n"),
+            "t.yaml:7:5: groups[1]: group 5: no agent has id 99");
+}
+
+TEST(ScenarioCrowdTest, FlowRegionsMustStayInTheHall) {
+  EXPECT_EQ(ErrorOf("flows:\n"
+                    "  - name: east\n"
+                    "    source: {min_m: [-5, 0], max_m: [0, 1]}\n"
+                    "    sink: {min_m: [15, -2], max_m: [16, 2]}\n"),
+            "t.yaml:3:13: flows[0].source: the box [-5, 0] to [0, 1] leaves the hall [-2, -8] "
+            "to [18, 8]");
+  EXPECT_EQ(ErrorOf("flows:\n"
+                    "  - name: east\n"
+                    "    source: {min_m: [0, -2], max_m: [1, 2]}\n"
+                    "    sink: {polygon_m: [[15, 0], [20, 0], [15, 2]]}\n"),
+            "t.yaml:4:33: flows[0].sink.polygon_m[1]: [20, 0] lies outside the hall [-2, -8] to "
+            "[18, 8]");
+  // A flow region cannot be the sensor's view (density regions only).
+  EXPECT_CONTAINS(ErrorOf("flows:\n"
+                          "  - name: east\n"
+                          "    source: {sensor_range_m: 3}\n"
+                          "    sink: {min_m: [15, -2], max_m: [16, 2]}\n"),
+                  "t.yaml:3:14: flows[0].source.sensor_range_m: unknown key (allowed: min_m, "
+                  "max_m, polygon_m)");
+}
+
+TEST(ScenarioCrowdTest, RampTimesMustIncrease) {
+  EXPECT_EQ(ErrorOf(std::string(kEastFlow) +
+                    "density:\n"
+                    "  - region: {min_m: [2, -2], max_m: [6, 2]}\n"
+                    "    flows: [east]\n"
+                    "    target_ppm2: [[0, 0.5], [10, 1], [10, 1.5]]\n"),
+            "t.yaml:6:38: density[0].target_ppm2[2]: times must increase along the ramp");
+}
+
+TEST(ScenarioCrowdTest, ValidCrowdScenarioParses) {
+  const Scenario s = LoadScenarioFile("tests/data/scenarios/crowd_flows.yaml");
+  const crowds::CrowdConfig& c = s.world.crowd;
+  EXPECT_EQ(s.name, "crowd_flows");
+  EXPECT_EQ(s.world.crowd_seed, StreamSeed(5, "crowd"));
+
+  // Agents: kind, motion, end, and the stature of the kind when height_m is not given.
+  ASSERT_GE(s.world.agents.size(), 3u);
+  const crowds::AgentSpec& child = s.world.agents[2];
+  EXPECT_EQ(child.id, 2500);
+  EXPECT_EQ(child.kind, crowds::AgentKind::kChild);
+  EXPECT_EQ(child.motion, crowds::Motion::kSocialForce);
+  EXPECT_EQ(child.end, crowds::PathEnd::kLeave);
+  EXPECT_EQ(child.height_m, crowds::Profile(crowds::AgentKind::kChild).height_mean_m);
+  EXPECT_EQ(s.world.agents[0].height_m, 1.72);
+
+  ASSERT_EQ(c.groups.size(), 1u);
+  EXPECT_EQ(c.groups[0].id, 7);
+  EXPECT_EQ(c.groups[0].agent_ids, (std::vector<int>{1, 2}));
+  ASSERT_EQ(c.events.size(), 1u);
+  EXPECT_EQ(c.events[0].type, crowds::CrowdEvent::Type::kJoin);
+  EXPECT_EQ(c.events[0].time_s, 1.5);
+  EXPECT_EQ(c.events[0].group, 7);
+  EXPECT_EQ(c.events[0].agent_ids, std::vector<int>{2500});
+
+  ASSERT_EQ(c.flows.size(), 1u);
+  const crowds::FlowSpec& f = c.flows[0];
+  EXPECT_EQ(f.name, "east");
+  EXPECT_EQ(f.rate_pps, 0.4);
+  EXPECT_EQ(f.group_share, 0.3);
+  ASSERT_EQ(f.via_m.size(), 1u);
+  EXPECT_EQ(f.via_m[0], Eigen::Vector2d(8, 0));
+  EXPECT_EQ(f.kind_weights[static_cast<int>(crowds::AgentKind::kPerson)], 3.0);
+  EXPECT_EQ(f.kind_weights[static_cast<int>(crowds::AgentKind::kWheelchair)], 1.0);
+  EXPECT_EQ(f.kind_weights[static_cast<int>(crowds::AgentKind::kChild)], 0.0);
+  EXPECT_EQ(f.source.Area_m2(), 6.0);
+  EXPECT_GE(f.capacity, 8);  // computed (no capacity given)
+
+  // Arrivals are numbered from the first multiple of 1000 above every id of the file.
+  EXPECT_EQ(c.first_arrival_id, 3000);
+
+  // The flow's pooled bodies follow the three agents of the file, of its kinds only.
+  int pooled = 0, wheelchairs = 0;
+  for (size_t i = 3; i < s.world.agents.size(); ++i) {
+    const crowds::AgentSpec& b = s.world.agents[i];
+    EXPECT_EQ(b.motion, crowds::Motion::kPool) << b.id;
+    EXPECT_EQ(b.pool_flow, 0) << b.id;
+    EXPECT_TRUE(b.kind == crowds::AgentKind::kPerson || b.kind == crowds::AgentKind::kWheelchair)
+        << b.id;
+    EXPECT_GT(b.id, 1000000000) << b.id;
+    ++pooled;
+    wheelchairs += b.kind == crowds::AgentKind::kWheelchair;
+  }
+  EXPECT_GT(pooled, 0);
+  EXPECT_GT(wheelchairs, 0);
+  EXPECT_LT(wheelchairs, pooled - wheelchairs);
+  // The bodies' statures and clothes come from the "flow.bodies.east" stream.
+  const std::vector<crowds::AgentSpec> direct =
+      crowds::FlowPoolSpecs(f, s.world.agents[3].id, StreamSeed(5, "flow.bodies.east"));
+  ASSERT_EQ(direct.size(), static_cast<size_t>(pooled));
+  for (int i = 0; i < pooled; ++i) {
+    EXPECT_EQ(s.world.agents[3 + i].height_m, direct[i].height_m);
+    EXPECT_EQ(s.world.agents[3 + i].appearance.shirt_rgb, direct[i].appearance.shirt_rgb);
+  }
+
+  ASSERT_EQ(c.density.size(), 1u);
+  const crowds::DensityControl& d = c.density[0];
+  EXPECT_EQ(d.region.name, "view");
+  EXPECT_GE(d.region.polygon_m.size(), 3u);
+  EXPECT_GT(d.region.Area_m2(), 1.0);
+  EXPECT_EQ(d.flows, std::vector<std::string>{"east"});
+  EXPECT_FALSE(d.prefill);
+  ASSERT_EQ(d.schedule.size(), 2u);
+  EXPECT_EQ(d.schedule[0], std::make_pair(0.0, 0.3));
+  EXPECT_EQ(d.schedule[1], std::make_pair(10.0, 0.8));
+  EXPECT_EQ(d.target_ppm2, 0.3);
+
+  EXPECT_EQ(c.substep_s, 0.05);
+  EXPECT_EQ(c.social_force.fluctuation_mps2, 0.2);
+  EXPECT_EQ(c.social_force.relaxation_time_s, crowds::SocialForceParams{}.relaxation_time_s);
+  EXPECT_EQ(c.projection_iterations, 10);
 }
 
 }  // namespace

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 
 #include "apps/runner.h"
 #include "apps/scenario.h"
 #include "common/files.h"
+#include "common/rng.h"
 
 namespace crowdbench::apps {
 namespace {
@@ -62,6 +64,59 @@ TEST(ScenarioRunsTest, SameScenarioSameFramesCsv) {
     EXPECT_EQ(a, b) << file;
   }
   fs::remove_all(base);
+}
+
+
+// The rush-hour crowd, rendered: repeatable bit for bit (its CSVs print every value), another
+// seed moves everyone, and the crowd is what the file asks for.
+TEST(ScenarioRunsTest, StationRushHourIsRepeatableAndMixed) {
+  const fs::path base = fs::temp_directory_path() / "crowdbench_station";
+  fs::remove_all(base);
+  Scenario s = LoadScenarioFile("configs/station_rush_hour.yaml");
+  RunOptions o;
+  o.frames = 8;
+  o.out_dir = base / "a";
+  const RunResult a = RunScenario(s, o);
+  o.out_dir = base / "b";
+  RunScenario(s, o);
+  for (const char* file : {"truth.csv", "crowd.csv", "frames.csv", "detections.csv"})
+    EXPECT_EQ(ReadFile(base / "a" / file), ReadFile(base / "b" / file)) << file;
+  Scenario other = s;
+  other.seed += 1;
+  other.world.crowd_seed = StreamSeed(other.seed, "crowd");
+  o.out_dir = base / "c";
+  RunScenario(other, o);
+  EXPECT_NE(ReadFile(base / "a" / "truth.csv"), ReadFile(base / "c" / "truth.csv"));
+  // Who is there after the warm-up: several kinds, most people in groups, no body overlaps.
+  std::set<std::string> kinds;
+  int agents = 0, grouped = 0;
+  for (const sim::AgentTruth& t : a.truth.back().agents) {
+    if (!t.active) continue;
+    ++agents;
+    grouped += t.group_id >= 0;
+    kinds.insert(t.kind);
+  }
+  EXPECT_GT(agents, 30);
+  EXPECT_GT(grouped, agents / 2);  // the flows put 70 % of people in groups
+  EXPECT_GE(kinds.size(), 4u);
+  for (const auto& f : a.truth) EXPECT_EQ(f.overlapping_pairs, 0) << "frame " << f.index;
+  fs::remove_all(base);
+}
+
+// Seed 000's Fig. 1: the one behind the leading row is one group with it and partly hidden.
+TEST(ScenarioRunsTest, LShapedGroupIsOneGroupWithAPartlyHiddenMember) {
+  const Scenario s = LoadScenarioFile("configs/l_shaped_group.yaml");
+  const RunResult r = RunScenario(s, {});
+  double behind = 0, front = 0;
+  for (const auto& f : r.truth) {
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(f.agents[i].group_id, 1) << "frame " << f.index;
+    EXPECT_EQ(f.agents[3].group_id, -1);
+    front += f.agents[0].visibility / r.truth.size();
+    behind += f.agents[2].visibility / r.truth.size();
+  }
+  EXPECT_GT(front, 0.8);
+  EXPECT_GT(behind, 0.05);  // seen in part …
+  EXPECT_LT(behind, 0.7);   // … behind the nearer of the leading pair
 }
 
 }  // namespace
