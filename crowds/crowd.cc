@@ -823,10 +823,14 @@ void Crowd::RunFlows(double h) {
       ctl.set_point *= std::exp(std::log(std::max(target, 0.5) / std::max(ctl.mean_count, 0.5)) *
                                 h / kAdaptation_s);
     ctl.set_point = std::clamp(ctl.set_point, 0.5 * target, 4.0 * target);
-    double queued = 0.0, upstream = 0.0;
-    for (int f : fed)
+    auto waiting = [&](int f) {  // persons queued at flow f's source
+      double persons = 0.0;
       for (const auto& p : m.flows[f].pending)
-        for (AgentKind k : p.kinds) queued += Profile(k).persons;
+        for (AgentKind k : p.kinds) persons += Profile(k).persons;
+      return persons;
+    };
+    double queued = 0.0, upstream = 0.0;
+    for (int f : fed) queued += waiting(f);
     for (size_t i = 0; i < states_.size(); ++i) {
       const Impl::Agent& a = m.agents[i];
       if (states_[i].active && a.flow >= 0 && (a.crosses >> d & 1u) && !(a.entered >> d & 1u) &&
@@ -841,10 +845,7 @@ void Crowd::RunFlows(double h) {
       for (int f : fed) {
         if ((c.flows[f].start_s > 0.0 && time_s_ < c.flows[f].start_s) || time_s_ > c.flows[f].stop_s)
           continue;
-        double waiting = 0.0;
-        for (const auto& p : m.flows[f].pending)
-          for (AgentKind k : p.kinds) waiting += Profile(k).persons;
-        if (waiting < best_waiting) best = f, best_waiting = waiting;
+        if (waiting(f) < best_waiting) best = f, best_waiting = waiting(f);
       }
       if (best < 0) break;
       m.flows[best].pending.push_back({DrawParty(c.flows[best], m.flows[best].rng)});
