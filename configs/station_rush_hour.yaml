@@ -32,13 +32,13 @@ flows:
   - name: platform_1
     source: {min_m: [6.5, 1.0], max_m: [10.0, 7.5]}
     via_m: [[4.0, 0.9]]
-    sink: {min_m: [-1.9, 3.5], max_m: [-1.0, 6.0]}
+    sink: {min_m: [-1.9, 2.5], max_m: [-0.5, 7.8]}
     kinds: {person: 0.78, child: 0.06, wheelchair: 0.04, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.04}
     group_share: 0.7
   - name: platform_2
     source: {min_m: [6.5, -7.5], max_m: [10.0, -1.0]}
     via_m: [[4.0, -0.9]]
-    sink: {min_m: [-1.9, -6.0], max_m: [-1.0, -3.5]}
+    sink: {min_m: [-1.9, -7.8], max_m: [-0.5, -2.5]}
     kinds: {person: 0.78, child: 0.06, wheelchair: 0.04, push_wheelchair: 0.03, crutches: 0.05, walking_frame: 0.04}
     group_share: 0.7
 

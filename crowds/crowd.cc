@@ -231,6 +231,7 @@ struct Crowd::Impl {
   std::vector<Flow> flows;
   struct Control {
     double set_point = 0.0;   // inner loop's target count (adapted by the outer loop)
+    size_t turn = 0;          // fed flow that got the last party
     double mean_count = 0.0;  // running mean of persons in the region
     double start_s = 0.0;
   };
@@ -839,15 +840,17 @@ void Crowd::RunFlows(double h) {
     }
     double missing = ctl.set_point - now - kTransitWeight * (queued + upstream);
     while (missing > 0.0) {
-      // The flow with the fewest persons waiting gets the next party (file order breaks ties).
+      // The flow with the fewest persons waiting gets the next party; ties go round in turn.
       int best = -1;
       double best_waiting = kMaxWaiting;
-      for (int f : fed) {
+      for (size_t k = 0; k < fed.size(); ++k) {
+        const int f = fed[(ctl.turn + 1 + k) % fed.size()];
         if ((c.flows[f].start_s > 0.0 && time_s_ < c.flows[f].start_s) || time_s_ > c.flows[f].stop_s)
           continue;
         if (waiting(f) < best_waiting) best = f, best_waiting = waiting(f);
       }
       if (best < 0) break;
+      ctl.turn = std::find(fed.begin(), fed.end(), best) - fed.begin();
       m.flows[best].pending.push_back({DrawParty(c.flows[best], m.flows[best].rng)});
       for (AgentKind k : m.flows[best].pending.back().kinds)
         missing -= kTransitWeight * Profile(k).persons;
