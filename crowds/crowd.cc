@@ -495,6 +495,11 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
     }
     states_[i].gait_phase_rad = 0.0;
   }
+  // Agents placed overlapping (a crowded file, a dense spawn) are pushed apart before t = 0;
+  // routes keep their first points, the anchors of standing agents move with them.
+  for (int sweep = 0; sweep < 20 && Overlap().pairs > 0; ++sweep) Project(/*settle=*/true);
+  for (size_t i = 0; i < states_.size(); ++i)
+    if (m.agents[i].standing && m.agents[i].social) m.agents[i].anchor = states_[i].p_W;
   if (c.warmup_s > 0.0) {
     CB_CHECK(c.warmup_s <= 600.0, "crowd warmup_s must lie in [0, 600]");
     time_s_ = -c.warmup_s;
@@ -1040,10 +1045,11 @@ void Crowd::Integrate(double h) {
 // discs (Gauss–Seidel, CrowdConfig::projection_iterations sweeps; scripted agents do not give
 // way), then confined to the walkable area and out of pillars. Velocities become the step's
 // displacement, headings turn towards them at the kind's turn rate.
-void Crowd::Project() {
+void Crowd::Project(bool settle) {
   Impl& m = *impl_;
   const size_t n = states_.size();
   auto movable = [&](size_t i) { return m.agents[i].social && states_[i].active; };
+  m.positions.resize(n);
   for (size_t i = 0; i < n; ++i)
     m.positions[i] = states_[i].active ? states_[i].p_W : Eigen::Vector2d(NAN, NAN);
   m.grid.Build(m.positions, std::max(0.5, 2.0 * m.max_bound_r + 0.1));
@@ -1094,6 +1100,7 @@ void Crowd::Project() {
       });
     }
   }
+  if (settle) return;
   for (size_t i = 0; i < n; ++i) {
     if (!movable(i)) continue;
     Impl::Agent& a = m.agents[i];

@@ -203,7 +203,8 @@ class Crowd final : public MotionModel {
   void RunEvents();
   void RunFlows(double h_s);
   void Integrate(double h_s);
-  void Project();
+  /// Contact projection; `settle`: only separate (no velocities, headings or odometry).
+  void Project(bool settle = false);
   void FollowRoutes();
   /// Places a party of `kinds` from flow `flow` in its source (or inside `inside`) on free
   /// floor; false if there is no room or no free body of a kind.

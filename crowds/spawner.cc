@@ -120,11 +120,34 @@ std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& c, uint64_t seed) {
         }
         return true;
       };
-      int tries = 0;
-      while (!clear(s)) {
-        CB_CHECK(++tries < 20000, "spawner: no free floor left for agent "
-                                      << i << " of " << c.count << " (the region is too crowded)");
+      // Past 2000 tries (random placement jams near 2 persons/m²) it takes the spot with the
+      // least overlap; the crowd pushes such agents apart before the first frame.
+      auto overlap = [&](const AgentSpec& a) {
+        double worst = 0.0;
+        for (const auto& [q, r] : discs(a))
+          for (const AgentSpec& o : out) {
+            if ((o.path_m[0] - q).norm() > 2.0) continue;
+            for (const auto& [qo, ro] : discs(o)) worst = std::max(worst, r + ro + 0.02 - (qo - q).norm());
+          }
+        return worst;
+      };
+      auto inside = [&](const AgentSpec& a) {
+        for (const auto& [q, r] : discs(a))
+          if ((q.array() - r < c.region_min_m.array()).any() || (q.array() + r > c.region_max_m.array()).any())
+            return false;
+        return true;
+      };
+      Eigen::Vector2d best = s.path_m[0];
+      double best_overlap = inside(s) ? overlap(s) : 1e9;
+      for (int tries = 0; tries < 2000 && !clear(s); ++tries) {
         s.path_m[0] = point();
+        if (!inside(s)) continue;
+        const double o = overlap(s);
+        if (o < best_overlap) best_overlap = o, best = s.path_m[0];
+      }
+      if (!clear(s)) {
+        CB_CHECK(best_overlap < 1e9, "spawner: the region is too small for agent " << i);
+        s.path_m[0] = best;
       }
     }
     out.push_back(std::move(s));

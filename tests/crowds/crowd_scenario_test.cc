@@ -11,8 +11,17 @@
 namespace crowdbench {
 namespace {
 
-TEST(CrowdScenarioTest, DenseHallWithoutOverlapOrFreezing) {
-  const apps::Scenario sc = apps::LoadScenarioFile("tests/data/scenarios/dense_hall.yaml");
+struct DenseCase {
+  const char* file;
+  double density_ppm2;
+  size_t agents;
+};
+
+class CrowdScenarioTest : public ::testing::TestWithParam<DenseCase> {};
+
+TEST_P(CrowdScenarioTest, DenseHallWithoutOverlapOrFreezing) {
+  const DenseCase& c = GetParam();
+  const apps::Scenario sc = apps::LoadScenarioFile(c.file);
   sim::World world(sc.world);
   const crowds::Region region = crowds::Region::Box("hall", sc.world.hall.min_m, sc.world.hall.max_m);
   const double dt = 0.1;
@@ -94,14 +103,18 @@ TEST(CrowdScenarioTest, DenseHallWithoutOverlapOrFreezing) {
   }
   std::printf("walked per agent: median %.1f m, least %.1f m\n", Median(walked),
               *std::min_element(walked.begin(), walked.end()));
-  EXPECT_GE(mean_density, 1.5);   // 126 persons on 84 m², the whole time
+  EXPECT_GE(mean_density, c.density_ppm2);  // persons on 84 m², the whole time
   EXPECT_LT(max_overlap, 0.001);  // stated bound: footprints never overlap by 1 mm or more
   EXPECT_EQ(overlap_pairs, 0);
   EXPECT_EQ(frozen, 0);
   EXPECT_GT(Median(walked), 10.0);
   EXPECT_GT(*std::min_element(walked.begin(), walked.end()), 3.0);
-  EXPECT_EQ(samples.size(), 126u);
+  EXPECT_EQ(samples.size(), c.agents);
 }
+
+INSTANTIATE_TEST_SUITE_P(Densities, CrowdScenarioTest,
+                         ::testing::Values(DenseCase{"tests/data/scenarios/dense_hall.yaml", 1.5, 126},
+                                           DenseCase{"tests/data/scenarios/dense_hall_2ppm2.yaml", 2.0, 168}));
 
 }  // namespace
 }  // namespace crowdbench
