@@ -208,6 +208,7 @@ struct Crowd::Impl {
     const KindProfile* profile = nullptr;
     Eigen::Vector2d accel{0, 0};
     uint32_t crosses = 0;  // bit d: its route passes through density region d
+    std::array<double, 32> due_s{};  // when it should be in density region d at the latest
     uint32_t entered = 0;  // bit d: has been inside density region d since it arrived
   };
   struct Flow {
@@ -597,7 +598,7 @@ void Crowd::RunEvents() {
          c.events[m.event_order[m.next_event]].time_s <= time_s_ + 1e-9) {
     const CrowdEvent& e = c.events[m.event_order[m.next_event++]];
     GroupEvent ge;
-    ge.time_s = time_s_;
+    ge.time_s = e.time_s;  // as scheduled (it took effect at the first sub-step at or after it)
     switch (e.type) {
       case CrowdEvent::Type::kSplit: {
         int into = e.other_group;
@@ -766,9 +767,15 @@ bool Crowd::PlaceParty(int flow, const std::vector<AgentKind>& kinds, const Regi
         for (size_t w = 1; w < a.route.size() && !(a.crosses >> d & 1u); ++w) {
           const Eigen::Vector2d seg = a.route[w] - a.route[w - 1];
           const int samples = 1 + static_cast<int>(seg.norm() / 0.25);
-          for (int k = 0; k <= samples; ++k)
-            if (m.config.density[d].region.Contains(a.route[w - 1] + seg * (double(k) / samples)))
-              a.crosses |= 1u << d;
+          for (int k = 0; k <= samples && !(a.crosses >> d & 1u); ++k) {
+            const Eigen::Vector2d q = a.route[w - 1] + seg * (double(k) / samples);
+            if (!m.config.density[d].region.Contains(q)) continue;
+            a.crosses |= 1u << d;
+            // Due at 1.5 × the walk to the first point inside at its speed, + 3 s.
+            double walk = (q - a.route[w - 1]).norm();
+            for (size_t v = 1; v < w; ++v) walk += (a.route[v] - a.route[v - 1]).norm();
+            a.due_s[d] = time_s_ + 1.5 * walk / std::max(a.v0, 0.3) + 3.0;
+          }
         }
       AgentState& st = states_[b];
       st = AgentState{};
@@ -803,7 +810,7 @@ void Crowd::RunFlows(double h) {
   // Density control (per region), two loops:
   //  - inner (fast): parties are released while n + w (q + u) < N', n the persons in the
   //    region, q those queued at the fed flows' sources and u those walking towards it
-  //    (released by a fed flow, route through the region, not in it yet), w = 1 — the people
+  //    (released by a fed flow, route through the region, not in it yet, not overdue), w = 1 — the people
   //    on their way predict the count, so releases do not come in waves;
   //  - outer (slow): the set point N' adapts until the region's running mean n̄ (5 s) equals
   //    the target N, dN'/dt = N' ln(N / n̄) / τ with τ = 30 s, N' within [0.5, 4] N — it
@@ -839,8 +846,9 @@ void Crowd::RunFlows(double h) {
     for (int f : fed) queued += waiting(f);
     for (size_t i = 0; i < states_.size(); ++i) {
       const Impl::Agent& a = m.agents[i];
+      // … and is not overdue: deflected from its route, it may never come.
       if (states_[i].active && a.flow >= 0 && (a.crosses >> d & 1u) && !(a.entered >> d & 1u) &&
-          std::find(fed.begin(), fed.end(), a.flow) != fed.end())
+          time_s_ < a.due_s[d] && std::find(fed.begin(), fed.end(), a.flow) != fed.end())
         upstream += Profile(states_[i].kind).persons;
     }
     double missing = ctl.set_point - now - kTransitWeight * (queued + upstream);
