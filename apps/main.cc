@@ -95,8 +95,8 @@ int main(int argc, char** argv) {
   try {
     if (*validate) {
       const Loaded l = Load(validate_path, std::nullopt);
-      std::printf("%s: valid (%s, %zu agents, %d frames at %g Hz)\n", validate_path.c_str(),
-                  l.scenario.name.c_str(), l.scenario.world.agents.size(),
+      std::printf("%s: valid (%s, %s, %d frames at %g Hz)\n", validate_path.c_str(),
+                  l.scenario.name.c_str(), l.scenario.AgentsText().c_str(),
                   l.scenario.frame_count(), l.scenario.frame_rate_hz);
       return 0;
     }

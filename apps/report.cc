@@ -267,8 +267,8 @@ std::string TimingsCsv(const RunResult& run) {
 std::string SummaryTable(const RunResult& run) {
   const Scenario& s = run.scenario;
   std::ostringstream o;
-  o << Format("CrowdBench: %s  (%zu agents, %d frames at %g Hz, %dx%d %s, seed %llu)\n",
-           s.name.c_str(), s.world.agents.size(), run.frames, s.frame_rate_hz, run.width_px,
+  o << Format("CrowdBench: %s  (%s, %d frames at %g Hz, %dx%d %s, seed %llu)\n",
+           s.name.c_str(), s.AgentsText().c_str(), run.frames, s.frame_rate_hz, run.width_px,
            run.height_px, ModelName(s.sensor.model), static_cast<unsigned long long>(s.seed));
   o << Format("%-20s %6s %6s %6s %6s %8s %9s %6s %9s %9s\n", "method", "TP", "FP", "FN", "ignored",
            "recall", "precision", "F1", "err_mean", "err_p95");

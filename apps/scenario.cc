@@ -1108,6 +1108,16 @@ int Scenario::frame_count() const {
   return std::max(1, static_cast<int>(std::floor(duration_s * frame_rate_hz + 1e-9)));
 }
 
+std::string Scenario::AgentsText() const {
+  size_t pooled = 0;
+  for (const crowds::AgentSpec& a : world.agents) pooled += a.motion == crowds::Motion::kPool;
+  std::string s = std::to_string(world.agents.size() - pooled) + " agents";
+  if (!world.crowd.flows.empty())
+    s += " + " + std::to_string(pooled) + " bodies for " + std::to_string(world.crowd.flows.size()) +
+         (world.crowd.flows.size() == 1 ? " flow" : " flows");
+  return s;
+}
+
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
   std::vector<YAML::Node> docs;
   try {

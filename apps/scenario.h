@@ -33,6 +33,8 @@ struct Scenario {
   bool visibility = true;
 
   int frame_count() const;
+  /// "8 agents" or "6 agents + 108 bodies for 2 flows": what the scene holds.
+  std::string AgentsText() const;
 };
 
 /// Parses scenario YAML. `source` names the text in messages (a path or "<built-in default>").
