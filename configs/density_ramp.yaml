@@ -23,11 +23,13 @@ flows:
     sink: {min_m: [0.5, 3.5], max_m: [9.0, 4.8]}
     kinds: {person: 0.85, child: 0.05, wheelchair: 0.03, crutches: 0.04, walking_frame: 0.03}
     group_share: 0.6
+    capacity: 150
   - name: right_to_left
     source: {min_m: [0.5, 3.2], max_m: [9.0, 4.8]}
     sink: {min_m: [0.5, -4.8], max_m: [9.0, -3.5]}
     kinds: {person: 0.85, child: 0.05, wheelchair: 0.03, crutches: 0.04, walking_frame: 0.03}
     group_share: 0.6
+    capacity: 150
 
 density:
   - name: sensor_view_5m

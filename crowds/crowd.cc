@@ -231,7 +231,8 @@ struct Crowd::Impl {
   size_t next_event = 0;
   std::vector<Flow> flows;
   struct Control {
-    double set_point = 0.0;   // inner loop's target count (adapted by the outer loop)
+    double trim = 1.0;         // slow correction of the set point
+    double mean_on_way = 0.0;  // running mean of persons queued or on their way
     size_t turn = 0;          // fed flow that got the last party
     double mean_count = 0.0;  // running mean of persons in the region
     double start_s = 0.0;
@@ -444,6 +445,8 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
   m.control.resize(c.density.size());
   for (size_t d = 0; d < c.density.size(); ++d) {
     m.control[d].start_s = -c.warmup_s;
+    // The running mean starts at the target (the region is prefilled to it, or will be).
+    m.control[d].mean_count = c.density[d].TargetAt(-c.warmup_s) * c.density[d].region.Area_m2();
   }
   for (const DensityControl& d : c.density) {
     CB_CHECK(d.region.polygon_m.size() >= 3 && d.region.Area_m2() > 0.0,
@@ -807,17 +810,17 @@ void Crowd::RunFlows(double h) {
       fl.next_arrival_s += -std::log(1.0 - fl.rng.Uniform()) / party_rate;
     }
   }
-  // Density control (per region), two loops:
-  //  - inner (fast): parties are released while n + w (q + u) < N', n the persons in the
-  //    region, q those queued at the fed flows' sources and u those walking towards it
-  //    (released by a fed flow, route through the region, not in it yet, not overdue), w = 1 — the people
-  //    on their way predict the count, so releases do not come in waves;
-  //  - outer (slow): the set point N' adapts until the region's running mean n̄ (5 s) equals
-  //    the target N, dN'/dt = N' ln(N / n̄) / τ with τ = 30 s, N' within [0.5, 4] N — it
-  //    removes the bias the prediction leaves (people on the way are not yet inside).
+  // Density control (per region):
+  //  - parties are released while n + q + u < N', n the persons in the region, q those queued
+  //    at the fed flows' sources and u those walking towards it (released by a fed flow, route
+  //    through the region, not in it yet, not overdue) — the people on their way predict the
+  //    count, so releases do not come in waves;
+  //  - the set point: in steady state a person spends T_w on the way and T_r inside, so the
+  //    pipeline holds n + u = r (T_w + T_r) and n = N needs N' = N (1 + ū / n̄), with ū and n̄
+  //    running means (5 s) of q + u and n (the ratio capped at 4); a slow trim g (dg/dt = g ln(N / n̄) / τ, τ = 30 s,
+  //    g within [0.5, 2]) takes out what the estimate misses: N' = g N (1 + ū / n̄).
   // Each fed flow keeps at most kMaxWaiting persons queued.
   constexpr double kMaxWaiting = 8.0;
-  constexpr double kTransitWeight = 1.0;
   constexpr double kMeanWindow_s = 5.0;
   constexpr double kAdaptation_s = 30.0;
   for (size_t d = 0; d < c.density.size(); ++d) {
@@ -830,12 +833,12 @@ void Crowd::RunFlows(double h) {
     const double area = dc.region.Area_m2();
     const double target = dc.TargetAt(time_s_) * area;
     const double now = Density(dc.region) * area;
-    ctl.mean_count += (now - ctl.mean_count) * std::min(1.0, h / kMeanWindow_s);
-    if (ctl.set_point <= 0.0) ctl.set_point = target;
+    const double window = std::min(1.0, h / kMeanWindow_s);
+    ctl.mean_count += (now - ctl.mean_count) * window;  // starts at the first target
     if (time_s_ > ctl.start_s + kMeanWindow_s)
-      ctl.set_point *= std::exp(std::log(std::max(target, 0.5) / std::max(ctl.mean_count, 0.5)) *
-                                h / kAdaptation_s);
-    ctl.set_point = std::clamp(ctl.set_point, 0.5 * target, 4.0 * target);
+      ctl.trim *= std::exp(std::log(std::max(target, 0.5) / std::max(ctl.mean_count, 0.5)) *
+                           h / kAdaptation_s);
+    ctl.trim = std::clamp(ctl.trim, 0.5, 2.0);
     auto waiting = [&](int f) {  // persons queued at flow f's source
       double persons = 0.0;
       for (const auto& p : m.flows[f].pending)
@@ -851,7 +854,10 @@ void Crowd::RunFlows(double h) {
           time_s_ < a.due_s[d] && std::find(fed.begin(), fed.end(), a.flow) != fed.end())
         upstream += Profile(states_[i].kind).persons;
     }
-    double missing = ctl.set_point - now - kTransitWeight * (queued + upstream);
+    ctl.mean_on_way += (queued + upstream - ctl.mean_on_way) * window;
+    const double set_point =
+        ctl.trim * target * (1.0 + std::min(ctl.mean_on_way / std::max(ctl.mean_count, 1.0), 4.0));
+    double missing = set_point - now - (queued + upstream);
     while (missing > 0.0) {
       // The flow with the fewest persons waiting gets the next party; ties go round in turn.
       int best = -1;
@@ -866,7 +872,7 @@ void Crowd::RunFlows(double h) {
       ctl.turn = std::find(fed.begin(), fed.end(), best) - fed.begin();
       m.flows[best].pending.push_back({DrawParty(c.flows[best], m.flows[best].rng)});
       for (AgentKind k : m.flows[best].pending.back().kinds)
-        missing -= kTransitWeight * Profile(k).persons;
+        missing -= Profile(k).persons;
     }
   }
   // Waiting parties enter as soon as there is room at the source (first come, first served).
