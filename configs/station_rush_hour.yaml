@@ -1,7 +1,8 @@
 # Rush hour in a light-rail station hall (the setting of seed 000): people leave two platforms
-# and cross the hall to two exits, about 70 % of them in groups of 2–6, with wheelchairs,
-# pushed wheelchairs, crutches, walking frames and children among them. The density in the
-# sensor's field of view out to 5 m is held at 1 person/m². Schema: docs/scenario.md.
+# and walk through the hall to two exits, about 70 % of them in groups of 2–6, with
+# wheelchairs, pushed wheelchairs, crutches, walking frames and children among them. The flows
+# are fed to hold 1 person/m² in the sensor's field of view out to 5 m (docs/crowds.md says how
+# closely they do). Schema: docs/scenario.md.
 name: station_rush_hour
 seed: 2024
 duration_s: 20
