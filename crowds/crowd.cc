@@ -207,6 +207,7 @@ struct Crowd::Impl {
     double bound_r = 0.3;
     const KindProfile* profile = nullptr;
     Eigen::Vector2d accel{0, 0};
+    Eigen::Vector2d step_start{0, 0};  // position at the start of the sub-step
     uint32_t crosses = 0;  // bit d: its route passes through density region d
     std::array<double, 32> due_s{};  // when it should be in density region d at the latest
     uint32_t entered = 0;  // bit d: has been inside density region d since it arrived
@@ -617,8 +618,7 @@ void Crowd::RunEvents() {
           lead.route = e.route_m;
           lead.route.insert(lead.route.begin(), states_[leaving[0]].p_W);
           lead.waypoint = 1;
-          lead.has_sink = false;
-          if (lead.end == PathEnd::kLeave && !m.agents[leaving[0]].has_sink) lead.end = PathEnd::kLeave;
+          lead.has_sink = false;  // the new route's end (its `end` kept) replaces a flow's sink
         }
         for (int i : leaving) m.agents[i].v0 = m.agents[i].v0_own;
         adopt(into);
@@ -1035,7 +1035,7 @@ void Crowd::Integrate(double h) {
                            : sf.max_speed_factor * a.v0;
     const double speed = st.v_W.norm();
     if (speed > cap) st.v_W *= cap / speed;
-    a.accel = st.p_W;  // remember the start of the step (for the velocity after projection)
+    a.step_start = st.p_W;  // for the velocity after the projection
     st.p_W += st.v_W * h;
     // Heading follows the velocity once it is clear of jitter, at most turn_rate per second;
     // turned before the contact projection so that turning footprints do not overlap.
@@ -1119,7 +1119,7 @@ void Crowd::Project(bool settle) {
     if (!movable(i)) continue;
     Impl::Agent& a = m.agents[i];
     AgentState& st = states_[i];
-    const Eigen::Vector2d step = st.p_W - a.accel;  // accel holds the step's start
+    const Eigen::Vector2d step = st.p_W - a.step_start;
     st.v_W = step / last_h_;
     st.speed_mps = st.v_W.norm();
     const Eigen::Vector2d forward(std::cos(st.heading_rad), std::sin(st.heading_rad));
