@@ -25,7 +25,12 @@ struct MapFrame {
 };
 
 double SensorRange_m(const Scenario& s) {
-  return s.sensor.model == render::DepthModel::kKinectV1 ? s.sensor.kinect_v1.max_range_m : 8.0;
+  switch (s.sensor.model) {
+    case render::DepthModel::kKinectV1: return s.sensor.kinect_v1.range.max_m;
+    case render::DepthModel::kKinectV2: return s.sensor.kinect_v2.range.max_m;
+    case render::DepthModel::kIdeal: break;
+  }
+  return 8.0;
 }
 
 double HalfFov_rad(const sim::CameraMount& cam) {

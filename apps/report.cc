@@ -14,11 +14,28 @@
 namespace crowdbench::apps {
 namespace {
 
-const char* ModelName(render::DepthModel m) {
-  return m == render::DepthModel::kKinectV1 ? "kinect_v1" : "ideal";
-}
-
 }  // namespace
+
+SensorShare SensorCostShare(const RunResult& run) {
+  // Medians of the per-frame sums, so one slow frame of one stage does not skew the ratio.
+  SensorShare s;
+  auto stage = [&](const char* name) -> const std::vector<double>* {
+    auto it = run.stage_ms.find(name);
+    return it == run.stage_ms.end() ? nullptr : &it->second;
+  };
+  const auto *rgb = stage("render_rgb"), *depth = stage("depth"), *seg = stage("segmentation");
+  const auto *sd = stage("sensor_depth"), *sc = stage("sensor_color"), *proj = stage("projector");
+  if (!rgb || !depth || !seg || !sd || !sc || rgb->empty()) return s;
+  std::vector<double> render, sensor;
+  for (size_t i = 0; i < rgb->size(); ++i) {
+    render.push_back((*rgb)[i] + (*depth)[i] + (*seg)[i]);
+    sensor.push_back((*sd)[i] + (*sc)[i]);
+  }
+  s.render_ms = Median(render);
+  s.sensor_ms = Median(sensor);
+  s.projector_ms = proj ? Median(*proj) : 0.0;
+  return s;
+}
 
 StageStats StatsOf(const std::vector<double>& ms) {
   StageStats s;
@@ -106,7 +123,7 @@ std::string ReportJson(const RunResult& run) {
                    {"frame_rate_hz", s.frame_rate_hz},
                    {"agents", s.world.agents.size()}};
   const auto K = render::Intrinsics::FromFovy(s.world.camera.fovy_deg, run.width_px, run.height_px);
-  j["sensor"] = {{"model", ModelName(s.sensor.model)},
+  j["sensor"] = {{"model", render::DepthModelName(s.sensor.model)},
                  {"width_px", run.width_px},
                  {"height_px", run.height_px},
                  {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy},
@@ -148,10 +165,15 @@ std::string ReportJson(const RunResult& run) {
   }
   double passes = 0;
   for (int p : run.visibility_passes) passes += p;
+  const SensorShare share = SensorCostShare(run);
   j["timing"] = {{"per_frame_ms", timing},
                  {"visibility_passes_per_frame",
                   run.visibility_passes.empty() ? 0.0 : passes / run.visibility_passes.size()},
                  {"frames", run.frames},
+                 {"sensor_share_of_render",
+                  {{"sensor_ms", share.sensor_ms}, {"render_ms", share.render_ms},
+                   {"projector_ms", share.projector_ms},
+                   {"ratio", share.render_ms > 0 ? share.sensor_ms / share.render_ms : 0.0}}},
                  {"wall_s", run.wall_s},
                  {"hardware_threads", std::thread::hardware_concurrency()},
                  {"gl_renderer", run.gl_renderer}};
@@ -269,7 +291,7 @@ std::string SummaryTable(const RunResult& run) {
   std::ostringstream o;
   o << Format("CrowdBench: %s  (%s, %d frames at %g Hz, %dx%d %s, seed %llu)\n",
            s.name.c_str(), s.AgentsText().c_str(), run.frames, s.frame_rate_hz, run.width_px,
-           run.height_px, ModelName(s.sensor.model), static_cast<unsigned long long>(s.seed));
+           run.height_px, render::DepthModelName(s.sensor.model), static_cast<unsigned long long>(s.seed));
   o << Format("%-20s %6s %6s %6s %6s %8s %9s %6s %9s %9s\n", "method", "TP", "FP", "FN", "ignored",
            "recall", "precision", "F1", "err_mean", "err_p95");
   for (const MethodRun& m : run.methods) {
@@ -307,6 +329,14 @@ std::string ProfileTable(const RunResult& run) {
   if (!run.visibility_passes.empty())
     o << Format("ground_truth: %.1f extra id passes per frame for the visibility\n",
              passes / run.visibility_passes.size());
+  const SensorShare share = SensorCostShare(run);
+  if (share.render_ms > 0)
+    o << Format("sensor model: %.2f ms median = %.1f%% of the render it post-processes "
+                "(render_rgb + depth + segmentation, %.2f ms)%s\n",
+                share.sensor_ms, 100.0 * share.sensor_ms / share.render_ms, share.render_ms,
+                share.projector_ms > 0
+                    ? Format("; projector depth pass %.2f ms", share.projector_ms).c_str()
+                    : "");
   for (const MethodRun& m : run.methods) {
     std::map<std::string, std::vector<double>> inner;
     for (const auto& out : m.outputs)

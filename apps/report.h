@@ -12,6 +12,14 @@ struct StageStats {
 };
 StageStats StatsOf(const std::vector<double>& ms);
 
+/// The sensor model's cost beside the render it post-processes (medians over frames, ms).
+struct SensorShare {
+  double sensor_ms = 0;     ///< depth + colour models
+  double render_ms = 0;     ///< colour/depth pass + depth linearisation + id pass
+  double projector_ms = 0;  ///< the projector's depth pass (v1 shadow), counted apart
+};
+SensorShare SensorCostShare(const RunResult& run);
+
 std::string ReportJson(const RunResult& run);
 std::string FramesCsv(const RunResult& run);
 std::string TruthCsv(const RunResult& run);

@@ -98,7 +98,10 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
     WriteFileAtomic(out / "scenario.yaml", options.scenario_yaml);
   }
 
-  run.stage_order = {"sim", "render_rgb", "depth", "segmentation", "sensor", "ground_truth"};
+  run.stage_order = {"sim", "render_rgb", "depth", "segmentation"};
+  if (scenario.sensor.NeedsProjectorDepth()) run.stage_order.push_back("projector");
+  for (const char* stage : {"sensor_depth", "sensor_color", "cloud", "ground_truth"})
+    run.stage_order.push_back(stage);
   for (const auto& m : run.methods) run.stage_order.push_back("perception:" + m.name);
   run.stage_order.push_back("scoring");
   std::vector<double> invalid_count(render::kInvalidReasonCount, 0.0);
@@ -115,7 +118,10 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
     run.stage_ms["render_rgb"].push_back(ft.rgb_ms);
     run.stage_ms["depth"].push_back(ft.depth_ms);
     run.stage_ms["segmentation"].push_back(ft.segmentation_ms);
-    run.stage_ms["sensor"].push_back(ft.sensor_ms);
+    if (scenario.sensor.NeedsProjectorDepth()) run.stage_ms["projector"].push_back(ft.projector_ms);
+    run.stage_ms["sensor_depth"].push_back(ft.sensor_depth_ms);
+    run.stage_ms["sensor_color"].push_back(ft.sensor_color_ms);
+    run.stage_ms["cloud"].push_back(ft.cloud_ms);
     run.stage_ms["ground_truth"].push_back(ft.truth_ms);
     run.visibility_passes.push_back(ft.visibility_passes);
     for (int r = 0; r < frame.invalid.rows; ++r) {
@@ -143,6 +149,9 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
       cv::Mat depth_mm;
       frame.depth_m.convertTo(depth_mm, CV_16U, 1000.0);
       WritePng(dir / (std::string(stem) + "_depth.png"), depth_mm);
+      // Why each pixel has no depth: the codes (render::InvalidReason) and a picture of them.
+      WritePng(dir / (std::string(stem) + "_reason.png"), frame.invalid);
+      WritePng(dir / (std::string(stem) + "_invalid.png"), render::ReasonImage(frame.invalid));
       const bool any = !run.methods.empty();
       const perception::PerceptionOutput* out = any ? &run.methods[0].outputs.back() : nullptr;
       const scoring::FrameScore* score = any ? &run.methods[0].scores.back() : nullptr;

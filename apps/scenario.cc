@@ -41,8 +41,9 @@ constexpr std::array<std::pair<std::string_view, perception::ClusterSearch>, 2> 
 }};
 
 /// Sensor depth models by their names in the file.
-constexpr std::array<std::pair<std::string_view, render::DepthModel>, 2> kDepthModels{{
+constexpr std::array<std::pair<std::string_view, render::DepthModel>, 3> kDepthModels{{
     {"kinect_v1", render::DepthModel::kKinectV1},
+    {"kinect_v2", render::DepthModel::kKinectV2},
     {"ideal", render::DepthModel::kIdeal},
 }};
 
@@ -88,6 +89,7 @@ struct Range {
 };
 constexpr Range Closed(double lo, double hi) { return {lo, hi, false, false}; }
 constexpr Range OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
+constexpr Range Open(double lo, double hi) { return {lo, hi, true, true}; }
 
 struct IntRange {
   int64_t lo, hi;
@@ -467,28 +469,110 @@ void CheckSensorInHall(const Field& where, const sim::CameraMount& cam,
                             Num(hall.wall_height_m));
 }
 
-void ParseSensor(const Field& f, sim::CameraMount* cam, render::DepthSensorConfig* sensor) {
+void ParseRange(const MapFields& parent, render::RangeLimits* r) {
+  auto f = parent.Get("range");
+  if (!f) return;
+  const MapFields m(*f, {"enabled", "min_m", "max_m"});
+  Read(m, "enabled", &r->enabled);
+  Read(m, "min_m", &r->min_m, Closed(0, 10));
+  Read(m, "max_m", &r->max_m, OpenClosed(0, 20));
+  CheckLess(m, "min_m", r->min_m, "max_m", r->max_m);
+}
+
+void ParseEffects(const MapFields& parent, render::EdgeConfig* edge, render::GrazingConfig* grazing,
+                  render::DarkMaterialConfig* dark, render::DropoutConfig* dropout) {
+  if (auto f = parent.Get("edge")) {
+    const MapFields m(*f, {"enabled", "radius_px", "jump_ratio"});
+    Read(m, "enabled", &edge->enabled);
+    Read(m, "radius_px", &edge->radius_px, IntRange{1, 5});
+    Read(m, "jump_ratio", &edge->jump_ratio, OpenClosed(0, 1));
+  }
+  if (auto f = parent.Get("grazing")) {
+    const MapFields m(*f, {"enabled", "limit_deg"});
+    Read(m, "enabled", &grazing->enabled);
+    Read(m, "limit_deg", &grazing->limit_deg, Open(0, 90));
+  }
+  if (auto f = parent.Get("dark_material")) {
+    const MapFields m(*f, {"enabled", "min_return"});
+    Read(m, "enabled", &dark->enabled);
+    Read(m, "min_return", &dark->min_return, Closed(0, 1));
+  }
+  if (auto f = parent.Get("dropout")) {
+    const MapFields m(*f, {"enabled", "probability"});
+    Read(m, "enabled", &dropout->enabled);
+    Read(m, "probability", &dropout->probability, Closed(0, 1));
+  }
+}
+
+std::array<double, 3> ToRgbSigmas(const Field& f) {
+  const std::vector<double> v = ToNumbers(f, 3, "[r, g, b]", Closed(0, 0.5));
+  return {v[0], v[1], v[2]};
+}
+
+void ParseSensor(const Field& f, sim::CameraMount* cam, render::DepthSensorConfig* sensor,
+                 std::optional<uint64_t>* sensor_seed) {
   const MapFields m(f, {"model", "position_m", "height_m", "yaw_deg", "pitch_deg", "fovy_deg",
-                        "width_px", "height_px", "kinect_v1"});
+                        "f_px", "width_px", "height_px", "seed", "kinect_v1", "kinect_v2",
+                        "color"});
   if (auto mf = m.Get("model")) sensor->model = ToChoice(*mf, kDepthModels);
+  if (sensor->model == render::DepthModel::kKinectV2) {
+    // The ToF camera: 512 × 424 px, fx = fy ≈ 365.5 px (≈ 70.6° × 60°).
+    cam->width_px = 512;
+    cam->height_px = 424;
+    cam->fovy_deg = 2.0 * std::atan(212.0 / 365.5) * 180.0 / M_PI;
+  }
   Read(m, "position_m", &cam->position_m);
   Read(m, "height_m", &cam->height_m, OpenClosed(0.05, 5));
   Read(m, "yaw_deg", &cam->yaw_deg, Closed(-360, 360));
   Read(m, "pitch_deg", &cam->pitch_deg, Closed(-89, 89));
-  Read(m, "fovy_deg", &cam->fovy_deg, Closed(10, 120));
   Read(m, "width_px", &cam->width_px, IntRange{16, 4096});
   Read(m, "height_px", &cam->height_px, IntRange{16, 4096});
+  if (m.Has("fovy_deg") && m.Has("f_px")) m.At("f_px").Fail("give fovy_deg or f_px, not both");
+  Read(m, "fovy_deg", &cam->fovy_deg, Closed(10, 120));
+  if (auto ff = m.Get("f_px")) {
+    // Square pixels, principal point at the centre: MuJoCo 2.2.2's camera has only fovy.
+    const double f_px = ToDouble(*ff, Open(1, 20000));
+    cam->fovy_deg = 2.0 * std::atan(0.5 * cam->height_px / f_px) * 180.0 / M_PI;
+    if (cam->fovy_deg < 10 || cam->fovy_deg > 120)
+      ff->Fail("gives a vertical field of view of " + Num(cam->fovy_deg) + " deg, outside [10, 120]");
+  }
+  if (auto sf = m.Get("seed")) *sensor_seed = static_cast<uint64_t>(ToIntValue(*sf, IntRange{0, 2147483647}));
   if (auto kf = m.Get("kinect_v1")) {
-    const MapFields k(*kf, {"min_range_m", "max_range_m", "baseline_m", "disparity_step_px",
-                            "axial_noise", "quantisation"});
+    const MapFields k(*kf, {"range", "baseline_m", "disparity_step_px", "axial_noise",
+                            "noise_includes_quantisation", "lateral_noise", "quantisation",
+                            "projector_shadow", "edge", "grazing", "dark_material", "dropout"});
     render::KinectV1Config& c = sensor->kinect_v1;
-    Read(k, "min_range_m", &c.min_range_m, Closed(0, 10));
-    Read(k, "max_range_m", &c.max_range_m, OpenClosed(0, 20));
+    ParseRange(k, &c.range);
     Read(k, "baseline_m", &c.baseline_m, OpenClosed(0, 1));
     Read(k, "disparity_step_px", &c.disparity_step_px, OpenClosed(0, 4));
     Read(k, "axial_noise", &c.axial_noise);
+    Read(k, "noise_includes_quantisation", &c.noise_includes_quantisation);
+    Read(k, "lateral_noise", &c.lateral_noise);
     Read(k, "quantisation", &c.quantisation);
-    CheckLess(k, "min_range_m", c.min_range_m, "max_range_m", c.max_range_m);
+    Read(k, "projector_shadow", &c.projector_shadow);
+    ParseEffects(k, &c.edge, &c.grazing, &c.dark_material, &c.dropout);
+  }
+  if (auto kf = m.Get("kinect_v2")) {
+    const MapFields k(*kf, {"range", "axial_noise", "flying_pixels", "filtered_share", "edge",
+                            "output_step_m", "grazing", "dark_material", "dropout"});
+    render::KinectV2Config& c = sensor->kinect_v2;
+    ParseRange(k, &c.range);
+    Read(k, "axial_noise", &c.axial_noise);
+    Read(k, "flying_pixels", &c.flying_pixels);
+    Read(k, "filtered_share", &c.filtered_share, Closed(0, 1));
+    Read(k, "output_step_m", &c.output_step_m, Closed(0, 0.1));
+    ParseEffects(k, &c.edge, &c.grazing, &c.dark_material, &c.dropout);
+  }
+  if (auto cf = m.Get("color")) {
+    const MapFields k(*cf, {"noise", "shot_rgb", "read_rgb", "motion_blur", "exposure_s",
+                            "blur_taps"});
+    render::ColorNoiseConfig& c = sensor->color;
+    Read(k, "noise", &c.enabled);
+    if (auto v = k.Get("shot_rgb")) c.shot_rgb = ToRgbSigmas(*v);
+    if (auto v = k.Get("read_rgb")) c.read_rgb = ToRgbSigmas(*v);
+    Read(k, "motion_blur", &c.motion_blur);
+    Read(k, "exposure_s", &c.exposure_s, Closed(0, 0.2));
+    Read(k, "blur_taps", &c.blur_taps, IntRange{2, 32});
   }
 }
 
@@ -1007,7 +1091,8 @@ void FinishCrowd(Scenario* sc, const CrowdFields& cf, const Field& top) {
 /// Everything derived from the seed, once the whole file is read.
 void Finish(Scenario* sc, const std::vector<PendingAgent>& pending,
             const std::optional<Field>& spawner_where) {
-  sc->sensor.seed = StreamSeed(sc->seed, "sensor");
+  // sensor.seed, when given, fixes the noise whatever the scenario seed.
+  sc->sensor.seed = StreamSeed(sc->sensor_seed.value_or(sc->seed), "sensor");
   const uint64_t appearance_seed = StreamSeed(sc->seed, "appearance");
   for (size_t i = 0; i < pending.size(); ++i) {
     crowds::AgentSpec& a = sc->world.agents[i];
@@ -1055,7 +1140,7 @@ Scenario ParseDocument(const YAML::Node& root, const std::string* source) {
   Read(m, "duration_s", &sc.duration_s, OpenClosed(0, 3600));
   Read(m, "frame_rate_hz", &sc.frame_rate_hz, OpenClosed(0, 120));
   if (auto f = m.Get("scene")) ParseScene(*f, &sc.world.hall);
-  if (auto f = m.Get("sensor")) ParseSensor(*f, &sc.world.camera, &sc.sensor);
+  if (auto f = m.Get("sensor")) ParseSensor(*f, &sc.world.camera, &sc.sensor, &sc.sensor_seed);
   CheckSensorInHall(m.Get("sensor") ? *m.Get("sensor") : top, sc.world.camera, sc.world.hall);
   std::vector<PendingAgent> pending;
   if (auto f = m.Get("agents")) ParseAgents(*f, &sc.world.agents, &pending);

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@ struct Scenario {
   std::string name = "default";
   std::string source = "<built-in default>";  ///< File it came from, for messages.
   uint64_t seed = 1;
+  std::optional<uint64_t> sensor_seed;  ///< sensor.seed: the noise's own seed, if given.
   double duration_s = 4.0;
   double frame_rate_hz = 15.0;
   /// world.agents holds explicit agents followed by the spawned ones (ids ≥ spawner.first_id).

@@ -16,17 +16,23 @@ scene:
     - {center_m: [4.0, 0.8], radius_m: 0.3}
 
 sensor:
-  model: kinect_v1       # kinect_v1 | ideal
+  model: kinect_v1       # kinect_v1 | kinect_v2 | ideal
   position_m: [0.0, 0.0] # on the floor, world frame
   height_m: 1.2
   yaw_deg: 0.0           # 0 looks along +x
   pitch_deg: -8.0        # negative looks down
   fovy_deg: 45.6
-  kinect_v1:
-    min_range_m: 0.5
-    max_range_m: 6.0
-    axial_noise: true
-    quantisation: true
+  kinect_v1:             # every effect on/off with its parameters: docs/sensor.md
+    range: {min_m: 0.5, max_m: 6.0}
+    axial_noise: true      # Nguyen et al. 2012, with the angle term
+    lateral_noise: true
+    quantisation: true     # disparity in 1/8 px, baseline 7.5 cm
+    projector_shadow: true # from a second depth render at the IR projector
+    edge: {enabled: true, radius_px: 1, jump_ratio: 0.05}
+    grazing: {enabled: true, limit_deg: 8}
+    dark_material: {enabled: true, min_return: 0.001}
+    dropout: {enabled: false, probability: 0.002}
+  color: {noise: true, motion_blur: false}
 
 agents:
   - {id: 1, path_m: [[2.5, -2.0], [2.5, 2.0]], speed_mps: 1.0, height_m: 1.80}

@@ -1,66 +1,193 @@
 #pragma once
-// Depth sensor models applied to the ideal planar depth of the renderer.
+// RGB-D sensor models applied to the ideal renders: Kinect v1 (structured light) and Kinect v2
+// (time of flight). Definitions, sources and figures: docs/sensor.md.
 //
-// Input: ideal depth (CV_32F, metres, 0 where nothing was hit) and the frame index. Output: measured depth (CV_32F,
-// metres, 0 = invalid) and a per-pixel reason code (CV_8U, InvalidReason).
+// Inputs per frame (SensorInputs): the ideal planar depth (CV_32F, metres, 0 = nothing hit); for
+// the v1 projector shadow, the planar depth seen from the IR projector (+baseline along the
+// camera's x axis, same orientation and intrinsics); the IR reflectance of what each pixel
+// shows (CV_32F in [0, 1]); the colour image and, for motion blur, each pixel's image motion
+// during the exposure. Outputs: measured depth (CV_32F, metres, 0 = invalid), the reason for
+// each invalid pixel (CV_8U, InvalidReason) and the noisy colour image.
 //
-// Kinect v1 (structured light), in this order per pixel:
-//  1. range limits: outside [min_range_m, max_range_m] the pixel is invalid (render_kinect's
-//     0.5–6 m by default);
-//  2. axial noise, Nguyen, Izadi & Lovell (3DIMPVT 2012), Eq. for σ_z at θ < 60°:
-//     σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² m (the angle term arrives with the full model);
-//  3. disparity quantisation: d = b f / z is rounded to 1/8 px (b = 7.5 cm), z = b f / d
-//     (Khoshelham & Elberink 2012; step ≈ 2.85e-3 z² m at f = 571 px).
-// Noise is drawn from a per-frame stream derived from the sensor seed and the frame index, so
-// frames are reproducible one by one.
+// Per pixel, the first reason that applies wins, in the order of InvalidReason. A valid pixel
+// then gets, for v1: lateral noise (its depth read at a Gaussian pixel offset), axial noise after
+// Nguyen, Izadi & Lovell 2012 with the angle term, and disparity quantisation at 1/8 px; for v2:
+// axial noise after Fankhauser et al. 2015, flying pixels at depth edges and 1 mm output steps.
+//
+// Noise comes from streams derived from the sensor seed, the frame index, the image row and the
+// concern (depth, colour): the output is the same bit for bit whatever the thread count.
 
+#include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "render/intrinsics.h"
 
 namespace crowdbench::render {
 
-enum class InvalidReason : uint8_t { kValid = 0, kTooNear = 1, kTooFar = 2 };
-inline constexpr int kInvalidReasonCount = 3;
+enum class InvalidReason : uint8_t {
+  kValid = 0,
+  kTooNear = 1,       ///< Nearer than the minimum range.
+  kTooFar = 2,        ///< Beyond the maximum range, or nothing there.
+  kShadow = 3,        ///< The IR projector cannot light the point (v1).
+  kEdge = 4,          ///< At a depth discontinuity (v1: the correlation window straddles it;
+                      ///< v2: removed by the driver's flying-pixel filter).
+  kGrazing = 5,       ///< Surface seen within the grazing limit of edge-on.
+  kDarkMaterial = 6,  ///< Too little IR comes back (hair, black cloth, with distance).
+  kDropout = 7,       ///< Random speckle dropout.
+};
+inline constexpr int kInvalidReasonCount = 8;
 const char* InvalidReasonName(InvalidReason reason);
+/// BGR colour of each reason in the exported reason images (valid: black).
+cv::Vec3b InvalidReasonColor(InvalidReason reason);
 
-enum class DepthModel { kIdeal, kKinectV1 };
+enum class DepthModel { kIdeal, kKinectV1, kKinectV2 };
+const char* DepthModelName(DepthModel model);
+
+struct RangeLimits {
+  bool enabled = true;
+  double min_m = 0.5;
+  double max_m = 6.0;
+};
+
+/// Depth discontinuities: a pixel whose neighbours within radius_px differ from its own ideal
+/// depth by more than jump_ratio × its depth (or show nothing) is an edge pixel.
+struct EdgeConfig {
+  bool enabled = true;
+  int radius_px = 1;
+  double jump_ratio = 0.05;
+};
+
+/// Surfaces seen within limit_deg of edge-on (ICL-NUIM drops within 8° of grazing).
+struct GrazingConfig {
+  bool enabled = true;
+  double limit_deg = 8.0;
+};
+
+/// IR return = reflectance × (1 m / z)²; below min_return always invalid, above 2 × min_return
+/// never, linear between (a bench calibration: no published figure exists).
+struct DarkMaterialConfig {
+  bool enabled = true;
+  double min_return = 0.001;
+};
+
+struct DropoutConfig {
+  bool enabled = false;
+  double probability = 0.002;
+};
 
 struct KinectV1Config {
-  double min_range_m = 0.5;
-  double max_range_m = 6.0;
-  double baseline_m = 0.075;
-  double disparity_step_px = 0.125;  ///< 1/8 px sub-pixel disparity.
+  RangeLimits range{true, 0.5, 6.0};  ///< render_kinect's 0.5–6 m.
+  double baseline_m = 0.075;          ///< Projector at +baseline along the camera's x axis.
+  double disparity_step_px = 0.125;   ///< 1/8 px sub-pixel disparity.
+  /// Nguyen 2012: σ_z = 0.0012 + 0.0019 (z − 0.4)² m, + 0.0001 θ² / (√z (π/2 − θ)²) for θ > 60°.
   bool axial_noise = true;
+  /// Nguyen's σ_z was measured on quantised output: the Gaussian term is reduced by the
+  /// quantisation's variance Δ²/12 so that the output's spread is σ_z (off: σ_z is added whole).
+  bool noise_includes_quantisation = true;
+  /// Nguyen 2012: σ_L = 0.8 + 0.035 θ / (π/2 − θ) px.
+  bool lateral_noise = true;
   bool quantisation = true;
+  bool projector_shadow = true;
+  EdgeConfig edge{true, 1, 0.05};
+  GrazingConfig grazing;
+  DarkMaterialConfig dark_material;
+  DropoutConfig dropout;
+};
+
+struct KinectV2Config {
+  RangeLimits range{true, 0.5, 4.5};
+  /// Fankhauser et al. 2015: σ_z = 1.5 − 0.5 z + 0.3 z² + 0.1 z^1.5 θ² / (π/2 − θ)² mm.
+  bool axial_noise = true;
+  /// At a depth edge (EdgeConfig) a ToF pixel integrates both surfaces: its depth lies between
+  /// them. The driver's filter removes filtered_share of them (reason edge); the rest stay.
+  bool flying_pixels = true;
+  double filtered_share = 0.5;
+  EdgeConfig edge{true, 1, 0.05};
+  double output_step_m = 0.001;  ///< Depth in whole millimetres (0: off).
+  GrazingConfig grazing;
+  DarkMaterialConfig dark_material{true, 0.0005};
+  DropoutConfig dropout;
+};
+
+/// Colour noise after ICL-NUIM: I' = I + √I σ_s N + σ_c N per channel on [0, 1]; and motion blur
+/// along each pixel's image motion during the exposure.
+struct ColorNoiseConfig {
+  bool enabled = true;
+  std::array<double, 3> shot_rgb{0.0104, 0.0066, 0.0106};  ///< σ_s for R, G, B.
+  std::array<double, 3> read_rgb{0.0045, 0.0038, 0.0050};  ///< σ_c for R, G, B.
+  bool motion_blur = false;
+  double exposure_s = 0.03;
+  int blur_taps = 7;
 };
 
 struct DepthSensorConfig {
   DepthModel model = DepthModel::kKinectV1;
   KinectV1Config kinect_v1;
+  KinectV2Config kinect_v2;
+  ColorNoiseConfig color;
   uint64_t seed = 1;  ///< The "sensor" stream seed.
+
+  /// Whether Apply needs the projector's depth render.
+  bool NeedsProjectorDepth() const {
+    return model == DepthModel::kKinectV1 && kinect_v1.projector_shadow;
+  }
+  /// Every effect off: depth and colour pass through unchanged.
+  static DepthSensorConfig AllOff(DepthModel model);
+};
+
+struct SensorInputs {
+  const cv::Mat* ideal_depth_m = nullptr;      ///< Required.
+  const cv::Mat* projector_depth_m = nullptr;  ///< Needed when NeedsProjectorDepth().
+  const cv::Mat* ir_reflectance = nullptr;     ///< Null: every surface reflects well.
 };
 
 class DepthSensor {
  public:
   DepthSensor(const DepthSensorConfig& config, const Intrinsics& intrinsics);
-  /// @pre ideal_depth_m is CV_32F of the intrinsics' size.
+
+  /// @pre the inputs are of the intrinsics' size.
+  void Apply(const SensorInputs& in, int frame_index, cv::Mat* depth_m, cv::Mat* reason) const;
+  /// Shorthand with only the ideal depth.
   void Apply(const cv::Mat& ideal_depth_m, int frame_index, cv::Mat* depth_m,
              cv::Mat* reason) const;
-  /// Axial standard deviation (m) at planar depth z (m) for the configured model (0 if ideal).
-  double AxialSigma(double z_m) const;
-  /// Depth quantisation step (m) at z for the configured model (0 if off).
+  /// Noise (and blur, with `motion_px`: CV_32FC2 image motion during the exposure, px) on the
+  /// colour image, in place.
+  void ApplyColor(cv::Mat* bgr, int frame_index, const cv::Mat* motion_px = nullptr) const;
+
+  /// Axial standard deviation (m) of the output at planar depth z and incidence angle θ (rad)
+  /// for the configured model (0 if ideal or off).
+  double AxialSigma(double z_m, double incidence_rad = 0.0) const;
+  /// Lateral standard deviation (px) at incidence θ (0 if off or v2).
+  double LateralSigmaPx(double incidence_rad) const;
+  /// Output depth step (m) at z (0 if off): v1 the disparity lattice, v2 the millimetre.
   double QuantisationStep(double z_m) const;
+  /// Width (px) of the projector shadow a foreground edge at z_fg casts on a surface at z_bg.
+  double ShadowWidthPx(double z_fg_m, double z_bg_m) const;
+  /// The range limits in force (min 0 and max ∞ when off or ideal).
+  RangeLimits Range() const;
+  /// Standard deviation (on [0, 1]) of the colour noise at intensity i for channel c (0 = R).
+  double ColorSigma(int channel_rgb, double intensity) const;
   const DepthSensorConfig& config() const { return config_; }
 
  private:
+  void ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv::Mat* depth_m,
+                     cv::Mat* reason) const;
+  void ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv::Mat* depth_m,
+                     cv::Mat* reason) const;
   DepthSensorConfig config_;
   Intrinsics intrinsics_;
+  // Colour noise as a table: out = table[(channel · 256 + in) · 256 + u8 draw].
+  std::vector<uint8_t> color_table_;
 };
 
 /// Standard normal quantiles at (i + 0.5) / 65536, for fast table-driven Gaussian draws.
 const float* NormalQuantileTable();
+
+/// The reason image as colours (InvalidReasonColor), for people to look at.
+cv::Mat ReasonImage(const cv::Mat& reason);
 
 }  // namespace crowdbench::render

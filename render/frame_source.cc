@@ -13,6 +13,29 @@ FrameSource::FrameSource(const FrameSourceConfig& config) : config_(config) {
   sensor_ = std::make_unique<DepthSensor>(config_.sensor, renderer_->intrinsics());
 }
 
+void FrameSource::ImageMotion(const sim::TruthFrame& truth, double exposure_s, cv::Mat* motion_px) {
+  // Each agent's pixels move as its centroid's image does during the exposure (its limbs'
+  // swing aside); the static scene does not move.
+  const Intrinsics& k = renderer_->intrinsics();
+  const Eigen::Isometry3d X_CW = world_->camera().X_WC().inverse();
+  std::vector<cv::Vec2f> per_agent(truth.agents.size(), cv::Vec2f(0, 0));
+  for (size_t a = 0; a < truth.agents.size(); ++a) {
+    const sim::AgentTruth& t = truth.agents[a];
+    const Eigen::Vector3d p0 = X_CW * t.centroid_W;
+    const Eigen::Vector3d p1 =
+        X_CW * (t.centroid_W + exposure_s * Eigen::Vector3d(t.v_W.x(), t.v_W.y(), 0.0));
+    if (!t.active || p0.z() <= 0.1 || p1.z() <= 0.1) continue;
+    const Eigen::Vector2d d = k.Project(p1) - k.Project(p0);
+    per_agent[a] = cv::Vec2f(static_cast<float>(d.x()), static_cast<float>(d.y()));
+  }
+  motion_px->create(agent_index_.size(), CV_32FC2);
+  for (int r = 0; r < agent_index_.rows; ++r) {
+    const int32_t* a = agent_index_.ptr<int32_t>(r);
+    cv::Vec2f* m = motion_px->ptr<cv::Vec2f>(r);
+    for (int c = 0; c < agent_index_.cols; ++c) m[c] = a[c] >= 0 ? per_agent[a[c]] : cv::Vec2f(0, 0);
+  }
+}
+
 void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* images,
                        FrameTimings* timings) {
   Stopwatch sw;
@@ -29,16 +52,33 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   const RenderTimings& rt = renderer_->timings();
   t.rgb_ms = rt.rgb_ms;
   t.depth_ms = rt.depth_ms;
-  renderer_->RenderSegmentation(*world_, &agent_index_);
+  const DepthSensorConfig& sc = config_.sensor;
+  const bool dark = (sc.model == DepthModel::kKinectV1 && sc.kinect_v1.dark_material.enabled) ||
+                    (sc.model == DepthModel::kKinectV2 && sc.kinect_v2.dark_material.enabled);
+  renderer_->RenderSegmentation(*world_, &agent_index_, dark ? &ir_reflectance_ : nullptr);
   t.segmentation_ms = rt.segmentation_ms;
-  sw.Lap();
+  if (sc.NeedsProjectorDepth()) {
+    renderer_->RenderShiftedDepth(*world_, sc.kinect_v1.baseline_m, &projector_depth_);
+    t.projector_ms = rt.projector_ms;
+  }
+  *truth = world_->Truth(frame->index);
+  const double kinematic_truth_ms = sw.Lap();
 
-  sensor_->Apply(ideal_depth_, frame->index, &frame->depth_m, &frame->invalid);
+  SensorInputs in;
+  in.ideal_depth_m = &ideal_depth_;
+  in.projector_depth_m = sc.NeedsProjectorDepth() ? &projector_depth_ : nullptr;
+  in.ir_reflectance = dark ? &ir_reflectance_ : nullptr;
+  sensor_->Apply(in, frame->index, &frame->depth_m, &frame->invalid);
+  t.sensor_depth_ms = sw.Lap();
+  const bool blur = sc.model != DepthModel::kIdeal && sc.color.motion_blur;
+  if (blur) ImageMotion(*truth, sc.color.exposure_s, &motion_px_);
+  if (sc.model != DepthModel::kIdeal) sensor_->ApplyColor(&frame->bgr, frame->index, blur ? &motion_px_ : nullptr);
+  t.sensor_color_ms = sw.Lap();
+  t.sensor_ms = t.sensor_depth_ms + t.sensor_color_ms;
   if (!frame->cloud) frame->cloud.reset(new pcl::PointCloud<pcl::PointXYZRGB>);
   BuildCloud(frame->depth_m, frame->bgr, frame->intrinsics, frame->cloud.get());
-  t.sensor_ms = sw.Lap();
+  t.cloud_ms = sw.Lap();
 
-  *truth = world_->Truth(frame->index);
   renderer_->AnnotateVisibility(*world_, agent_index_, ideal_depth_, truth,
                                 config_.visibility);
   // Visible pixels the sensor measures: an agent beyond the range is seen but not measured.
@@ -48,11 +88,13 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
     for (int c = 0; c < agent_index_.cols; ++c)
       if (a[c] >= 0 && why[c] == 0) ++truth->agents[a[c]].valid_depth_px;
   }
-  t.truth_ms = sw.Lap();
+  t.truth_ms = kinematic_truth_ms + sw.Lap();
   t.visibility_passes = renderer_->timings().visibility_passes;
   if (images) {
     images->agent_index = agent_index_.clone();
     images->ideal_depth_m = ideal_depth_.clone();
+    images->projector_depth_m = sc.NeedsProjectorDepth() ? projector_depth_.clone() : cv::Mat();
+    images->ir_reflectance = dark ? ir_reflectance_.clone() : cv::Mat();
   }
   if (timings) *timings = t;
   ++next_index_;

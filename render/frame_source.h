@@ -20,8 +20,12 @@ struct FrameTimings {
   double sim_ms = 0;           ///< crowd step + kinematics + mjv_updateScene
   double rgb_ms = 0;           ///< colour pass (draw + colour and depth readback)
   double depth_ms = 0;         ///< depth linearisation
-  double segmentation_ms = 0;  ///< id pass + decode
-  double sensor_ms = 0;        ///< depth sensor model + organised cloud
+  double segmentation_ms = 0;  ///< id pass + decode (+ the IR reflectance image)
+  double projector_ms = 0;     ///< v1: depth pass from the IR projector, for its shadow
+  double sensor_ms = 0;        ///< sensor model: depth (sensor_depth_ms) + colour (sensor_color_ms)
+  double sensor_depth_ms = 0;
+  double sensor_color_ms = 0;  ///< colour noise and motion blur
+  double cloud_ms = 0;         ///< organised cloud from depth and colour
   double truth_ms = 0;         ///< ground-truth visibility (extra id passes)
   int visibility_passes = 0;
 };
@@ -46,13 +50,14 @@ class FrameSource {
             FrameTimings* timings);
 
  private:
+  void ImageMotion(const sim::TruthFrame& truth, double exposure_s, cv::Mat* motion_px);
   FrameSourceConfig config_;
   std::unique_ptr<EglContext> egl_;
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<DepthSensor> sensor_;
   int next_index_ = 0;
-  cv::Mat agent_index_, ideal_depth_;
+  cv::Mat agent_index_, ideal_depth_, projector_depth_, ir_reflectance_, motion_px_;
 };
 
 }  // namespace crowdbench::render

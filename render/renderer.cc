@@ -14,6 +14,7 @@ namespace {
 
 constexpr int kMaxGeoms = 20000;
 constexpr int kSceneOccluder = -2;  // id-pass pixel of a static geom that can hide agents
+constexpr float kBackgroundIrReflectance = 0.5f;  // floor and walls (not drawn in the id pass)
 
 struct PixelBox {
   int x0, y0, x1, y1;  // inclusive
@@ -65,6 +66,14 @@ Renderer::~Renderer() {
 void Renderer::UpdateScene(sim::World& world) {
   Stopwatch sw;
   mjv_updateScene(world.model(), world.data(), &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+  segid_count_ = scene_.ngeom;
+  all_geoms_.assign(scene_.geoms, scene_.geoms + scene_.ngeom);  // silhouettes need them all
+  CullToFrustum(world, all_geoms_, 0.0);
+  timings_.scene_ms = sw.ElapsedMs();
+}
+
+void Renderer::CullToFrustum(const sim::World& world, const std::vector<mjvGeom>& geoms,
+                             double offset_x_m) {
   // Frustum culling: MuJoCo draws every geom, and each draw costs on a CPU rasteriser. A geom
   // whose bounding sphere lies wholly outside one side of the view frustum cannot touch a pixel,
   // so dropping it changes no image. (Planes have no bounding radius and always stay.)
@@ -73,22 +82,63 @@ void Renderer::UpdateScene(sim::World& world) {
   const double ax = std::atan((0.5 * viewport_.width + 1) / intrinsics_.fx);
   const double ay = std::atan((0.5 * viewport_.height + 1) / intrinsics_.fy);
   const double cx = std::cos(ax), sx = std::sin(ax), cy = std::cos(ay), sy = std::sin(ay);
-  segid_count_ = scene_.ngeom;
-  all_geoms_.assign(scene_.geoms, scene_.geoms + scene_.ngeom);  // silhouettes need them all
   int k = 0;
-  for (int i = 0; i < scene_.ngeom; ++i) {
-    const mjvGeom& g = scene_.geoms[i];
+  for (const mjvGeom& g : geoms) {
     bool keep = true;
     if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && m->geom_rbound[g.objid] > 0) {
       const double r = m->geom_rbound[g.objid];
-      const Eigen::Vector3d p = X_CW * Eigen::Vector3d(g.pos[0], g.pos[1], g.pos[2]);
+      Eigen::Vector3d p = X_CW * Eigen::Vector3d(g.pos[0], g.pos[1], g.pos[2]);
+      p.x() -= offset_x_m;
       keep = p.z() > near_m_ - r && -p.x() * cx + p.z() * sx > -r && p.x() * cx + p.z() * sx > -r &&
              -p.y() * cy + p.z() * sy > -r && p.y() * cy + p.z() * sy > -r;
     }
     if (keep) scene_.geoms[k++] = g;
   }
   scene_.ngeom = k;
-  timings_.scene_ms = sw.ElapsedMs();
+}
+
+void Renderer::LineariseDepth(cv::Mat* depth_m) const {
+  const int w = viewport_.width, h = viewport_.height;
+  depth_m->create(h, w, CV_32F);
+  const float n = static_cast<float>(near_m_), f = static_cast<float>(far_m_);
+  const float k = 1.0f - n / f;
+  ParallelRows(h, [&](int row_begin, int row_end) {
+    for (int r = row_begin; r < row_end; ++r) {
+      const float* src = depth_buffer_.data() + static_cast<size_t>(h - 1 - r) * w;
+      float* dst = depth_m->ptr<float>(r);
+      // The cleared buffer (1.0) means nothing was hit: 0, as for any invalid depth.
+      for (int c = 0; c < w; ++c) dst[c] = src[c] < 1.0f ? n / (1.0f - src[c] * k) : 0.0f;
+    }
+  });
+}
+
+void Renderer::RenderShiftedDepth(const sim::World& world, double offset_x_m, cv::Mat* depth_m) {
+  Stopwatch sw;
+  const int full_ngeom = scene_.ngeom;
+  saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
+  CullToFrustum(world, all_geoms_, offset_x_m);
+  const mjvGLCamera eye[2] = {scene_.camera[0], scene_.camera[1]};
+  for (int e = 0; e < 2; ++e) {
+    mjvGLCamera& cam = scene_.camera[e];
+    // right = forward × up (MuJoCo's camera looks along −z with y up, x right).
+    const float* f = eye[e].forward;
+    const float* u = eye[e].up;
+    const float right[3] = {f[1] * u[2] - f[2] * u[1], f[2] * u[0] - f[0] * u[2],
+                            f[0] * u[1] - f[1] * u[0]};
+    for (int i = 0; i < 3; ++i)
+      cam.pos[i] = eye[e].pos[i] + static_cast<float>(offset_x_m) * right[i];
+  }
+  // Flat shading: only depth is read, and the segmentation mode skips lighting and textures.
+  scene_.flags[mjRND_SEGMENT] = 1;
+  mjr_render(viewport_, &scene_, &context_);
+  mjr_readPixels(nullptr, depth_buffer_.data(), viewport_, &context_);
+  scene_.flags[mjRND_SEGMENT] = 0;
+  scene_.camera[0] = eye[0];
+  scene_.camera[1] = eye[1];
+  std::copy(saved_geoms_.begin(), saved_geoms_.end(), scene_.geoms);
+  scene_.ngeom = full_ngeom;
+  LineariseDepth(depth_m);
+  timings_.projector_ms = sw.ElapsedMs();
 }
 
 void Renderer::RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m) {
@@ -105,18 +155,7 @@ void Renderer::RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m) {
   cv::flip(rgb_gl, flipped, 0);
   cv::cvtColor(flipped, *bgr, cv::COLOR_RGB2BGR);
   timings_.rgb_ms = sw.Lap();
-
-  depth_m->create(h, w, CV_32F);
-  const float n = static_cast<float>(near_m_), f = static_cast<float>(far_m_);
-  const float k = 1.0f - n / f;
-  ParallelRows(h, [&](int row_begin, int row_end) {
-    for (int r = row_begin; r < row_end; ++r) {
-      const float* src = depth_buffer_.data() + static_cast<size_t>(h - 1 - r) * w;
-      float* dst = depth_m->ptr<float>(r);
-      // The cleared buffer (1.0) means nothing was hit: 0, as for any invalid depth.
-      for (int c = 0; c < w; ++c) dst[c] = src[c] < 1.0f ? n / (1.0f - src[c] * k) : 0.0f;
-    }
-  });
+  LineariseDepth(depth_m);
   timings_.depth_ms = sw.Lap();
 }
 
@@ -131,10 +170,26 @@ std::vector<int> Renderer::SegidToAgent(const sim::World& world) const {
   return table;
 }
 
-void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index) {
+void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index,
+                                const std::vector<float>* segid_reflectance,
+                                cv::Mat* ir_reflectance) {
   const int w = viewport_.width, h = viewport_.height;
   mjr_readPixels(rgb_buffer_.data(), nullptr, viewport_, &context_);
   agent_index->create(h, w, CV_32S);
+  if (ir_reflectance) {
+    ir_reflectance->create(h, w, CV_32F);
+    const int n = static_cast<int>(segid_reflectance->size());
+    ParallelRows(h, [&](int row_begin, int row_end) {
+      for (int r = row_begin; r < row_end; ++r) {
+        const unsigned char* px = rgb_buffer_.data() + 3 * static_cast<size_t>(h - 1 - r) * w;
+        float* dst = ir_reflectance->ptr<float>(r);
+        for (int c = 0; c < w; ++c, px += 3) {
+          const int id = px[0] + 256 * px[1] + 65536 * px[2] - 1;
+          dst[c] = id >= 0 && id < n ? (*segid_reflectance)[id] : kBackgroundIrReflectance;
+        }
+      }
+    });
+  }
   ParallelRows(h, [&](int row_begin, int row_end) {
     for (int r = row_begin; r < row_end; ++r) {
       const unsigned char* src = rgb_buffer_.data() + 3 * static_cast<size_t>(h - 1 - r) * w;
@@ -144,9 +199,17 @@ void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* ag
   });
 }
 
-void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index) {
+void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
+                                  cv::Mat* ir_reflectance) {
   Stopwatch sw;
   const std::vector<int> segid_agent = SegidToAgent(world);
+  std::vector<float> segid_reflectance;
+  if (ir_reflectance) {
+    segid_reflectance.assign(segid_count_, kBackgroundIrReflectance);
+    for (const mjvGeom& g : all_geoms_)
+      if (g.objtype == mjOBJ_GEOM && g.objid >= 0)
+        segid_reflectance[g.segid] = world.GeomIrReflectance(g.objid);
+  }
   // Only agents and what can hide them: the floor and walls fill most of the image and change
   // no agent pixel (see World::GeomCanHideAgents). segid stays with each copied geom.
   const int full_ngeom = scene_.ngeom;
@@ -160,7 +223,7 @@ void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index)
   scene_.flags[mjRND_SEGMENT] = 1;
   scene_.flags[mjRND_IDCOLOR] = 1;
   mjr_render(viewport_, &scene_, &context_);
-  ReadSegmentation(segid_agent, agent_index);
+  ReadSegmentation(segid_agent, agent_index, &segid_reflectance, ir_reflectance);
   scene_.flags[mjRND_SEGMENT] = 0;
   scene_.flags[mjRND_IDCOLOR] = 0;
   std::copy(saved_geoms_.begin(), saved_geoms_.end(), scene_.geoms);

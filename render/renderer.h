@@ -26,6 +26,7 @@ struct RenderTimings {
   double rgb_ms = 0;           ///< colour pass: draw + read colour and depth (one readback)
   double depth_ms = 0;         ///< depth linearisation + flip
   double segmentation_ms = 0;  ///< segmentation pass: draw + read + decode
+  double projector_ms = 0;     ///< depth pass from the IR projector (v1 projector shadow)
   double visibility_ms = 0;    ///< unoccluded-silhouette passes for the ground truth
   int visibility_passes = 0;
 };
@@ -48,7 +49,14 @@ class Renderer {
   void RenderColorDepth(cv::Mat* bgr, cv::Mat* depth_m);
   /// Flat-shaded id render; each pixel gets the index of the agent it shows, -2 for a static geom
   /// that can hide agents (see World::GeomCanHideAgents), or -1.
-  void RenderSegmentation(const sim::World& world, cv::Mat* agent_index);
+  /// With `ir_reflectance` (CV_32F), also the IR reflectance of what each pixel shows
+  /// (World::GeomIrReflectance; the floor and walls, left out of this pass, read 0.5).
+  void RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
+                          cv::Mat* ir_reflectance = nullptr);
+  /// Planar depth seen from the camera moved by offset_x_m along its own x axis, same orientation
+  /// and intrinsics (a structured-light sensor's IR projector), flat-shaded. Planar depth is the
+  /// same in both frames for the same point, so the images compare directly.
+  void RenderShiftedDepth(const sim::World& world, double offset_x_m, cv::Mat* depth_m);
   /// Fills visible_px and box from `agent_index`; with `silhouettes` also unoccluded_px,
   /// silhouette_px, visibility and truncated (else visibility = -1). Silhouettes come from id
   /// renders of the agents alone through windows that may reach past the image border, several
@@ -61,7 +69,12 @@ class Renderer {
   const RenderTimings& timings() const { return timings_; }
 
  private:
-  void ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index);
+  void ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index,
+                        const std::vector<float>* segid_reflectance, cv::Mat* ir_reflectance);
+  /// Keeps in scene_ the geoms of `geoms` that can touch a pixel of a camera whose eye is
+  /// offset_x_m along the camera's x axis.
+  void CullToFrustum(const sim::World& world, const std::vector<mjvGeom>& geoms, double offset_x_m);
+  void LineariseDepth(cv::Mat* depth_m) const;
   std::vector<int> SegidToAgent(const sim::World& world) const;
 
   mjvScene scene_;

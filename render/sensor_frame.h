@@ -31,6 +31,8 @@ struct TruthImages {
   /// the walls while someone is outside the hall); -1 = nothing, the floor, the other walls.
   cv::Mat agent_index;
   cv::Mat ideal_depth_m;  ///< CV_32F noise-free planar depth (m).
+  cv::Mat projector_depth_m;  ///< CV_32F depth seen from the IR projector (v1 shadow), or empty.
+  cv::Mat ir_reflectance;     ///< CV_32F IR reflectance per pixel (dark material), or empty.
 };
 
 /// Builds the organised cloud from depth and colour.

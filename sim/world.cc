@@ -1,5 +1,6 @@
 #include "sim/world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -18,6 +19,8 @@ namespace {
 constexpr double kNearPlane_m = 0.05;  // near clip; closer surfaces are not rendered
 constexpr double kFarPlane_m = 60.0;
 constexpr double kDegToRad = M_PI / 180.0;
+constexpr float kSceneIrReflectance = 0.5f;  // hall, pillars, calibration targets
+constexpr float kSkinIrReflectance = 0.55f;  // skin reflects near-IR well whatever its tone
 
 // Camera axes in the world: forward, right and up.
 void CameraAxes(const CameraMount& c, Eigen::Vector3d* forward, Eigen::Vector3d* right,
@@ -150,6 +153,22 @@ World::World(const WorldConfig& config) : config_(config) {
     if (n == "floor") geom_hides_[g] = Hides::kNever;
     if (n.rfind("wall_", 0) == 0) geom_hides_[g] = Hides::kWhenAgentsOutside;
   }
+  geom_ir_fixed_.assign(model_->ngeom, kSceneIrReflectance);
+  for (int g = 0; g < model_->ngeom; ++g) {
+    const int a = geom_agent_[g];
+    if (a < 0) continue;
+    const float* rgba = model_->geom_rgba + 4 * g;
+    const int mat = model_->geom_matid[g];
+    const char* mat_name = mat >= 0 ? mj_id2name(model_, mjOBJ_MATERIAL, mat) : nullptr;
+    const std::string m = mat_name ? mat_name : "";
+    const Eigen::Vector3f& skin = shown_look_[a].skin_rgb;
+    if (m == "aid_black") geom_ir_fixed_[g] = 0.05f;
+    else if (m == "aid_fabric") geom_ir_fixed_[g] = 0.12f;
+    else if (m == "aid_metal") geom_ir_fixed_[g] = 0.5f;
+    else if ((Eigen::Vector3f(rgba[0], rgba[1], rgba[2]) - skin).cwiseAbs().maxCoeff() < 2e-3f)
+      geom_ir_fixed_[g] = kSkinIrReflectance;
+    else geom_ir_fixed_[g] = -1.0f;  // dyed: follows its colour when the body is re-dressed
+  }
   WritePoses();
 }
 
@@ -227,6 +246,14 @@ void World::Recolour(size_t agent, const crowds::Appearance& look) {
     }
   }
   shown_look_[agent] = look;
+}
+
+float World::GeomIrReflectance(int g) const {
+  if (geom_ir_fixed_[g] >= 0.0f) return geom_ir_fixed_[g];
+  // Linear luminance of the (sRGB-encoded) colour: a proxy for how dyes reflect near-IR.
+  const float* c = model_->geom_rgba + 4 * g;
+  auto lin = [](float v) { return std::pow(std::clamp(v, 0.0f, 1.0f), 2.2f); };
+  return 0.2126f * lin(c[0]) + 0.7152f * lin(c[1]) + 0.0722f * lin(c[2]);
 }
 
 TruthFrame World::Truth(int frame_index) const {

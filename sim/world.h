@@ -88,6 +88,12 @@ class World {
            (geom_hides_[geom_id] == Hides::kWhenAgentsOutside && !agents_inside_hall_);
   }
 
+  /// Near-infrared reflectance in [0, 1] of a geom as it is dressed now (what the depth sensor's
+  /// IR light sees; docs/sensor.md): skin 0.55; clothes and hair the linear luminance of their
+  /// colour (dark hair and black cloth absorb); the aids' black and fabric parts 0.05 and 0.12,
+  /// metal 0.5; the hall and calibration targets 0.5.
+  float GeomIrReflectance(int geom_id) const;
+
   /// Kinematic ground truth of the current instant (image fields left empty). One row per
   /// body, in spec order; rows of pooled bodies without an agent have active = false.
   TruthFrame Truth(int frame_index) const;
@@ -109,6 +115,7 @@ class World {
   std::vector<int> geom_agent_;       // per geom: agent index or -1
   enum class Hides : uint8_t { kNever, kWhenAgentsOutside, kAlways };
   std::vector<Hides> geom_hides_;     // per geom: may it stand between the sensor and an agent
+  std::vector<float> geom_ir_fixed_;  // per geom: fixed IR reflectance, or < 0 (from its colour)
   bool agents_inside_hall_ = true;
 };
 

@@ -107,8 +107,13 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.sensor.model, b.sensor.model);
   EXPECT_EQ(a.sensor.seed, b.sensor.seed);
   const render::KinectV1Config &ka = a.sensor.kinect_v1, &kb = b.sensor.kinect_v1;
-  EXPECT_EQ(ka.min_range_m, kb.min_range_m);
-  EXPECT_EQ(ka.max_range_m, kb.max_range_m);
+  EXPECT_EQ(ka.range.min_m, kb.range.min_m);
+  EXPECT_EQ(ka.range.max_m, kb.range.max_m);
+  EXPECT_EQ(ka.projector_shadow, kb.projector_shadow);
+  EXPECT_EQ(ka.lateral_noise, kb.lateral_noise);
+  EXPECT_EQ(ka.edge.enabled, kb.edge.enabled);
+  EXPECT_EQ(ka.dark_material.min_return, kb.dark_material.min_return);
+  EXPECT_EQ(a.sensor.color.enabled, b.sensor.color.enabled);
   EXPECT_EQ(ka.baseline_m, kb.baseline_m);
   EXPECT_EQ(ka.disparity_step_px, kb.disparity_step_px);
   EXPECT_EQ(ka.axial_noise, kb.axial_noise);
@@ -206,8 +211,12 @@ TEST(ScenarioTest, UnknownTopLevelKey) {
 TEST(ScenarioTest, UnknownNestedKey) {
   const std::string e = ErrorOf("seed: 1\nsensor:\n  kinect_v1:\n    max_rang_m: 5\n");
   EXPECT_CONTAINS(e, "t.yaml:4:5: sensor.kinect_v1.max_rang_m: unknown key (allowed: ");
-  EXPECT_CONTAINS(e, "min_range_m, max_range_m, baseline_m, disparity_step_px, axial_noise, "
-                     "quantisation)");
+  EXPECT_CONTAINS(e, "range, baseline_m, disparity_step_px, axial_noise, "
+                     "noise_includes_quantisation, lateral_noise, quantisation, projector_shadow, "
+                     "edge, grazing, dark_material, dropout)");
+  EXPECT_CONTAINS(ErrorOf("sensor:\n  kinect_v2:\n    edge: {radius: 2}\n"),
+                  "t.yaml:3:12: sensor.kinect_v2.edge.radius: unknown key (allowed: enabled, "
+                  "radius_px, jump_ratio)");
 
   const std::string g = ErrorOf("perception:\n  euclidean_clusters:\n    ground: {tilt: 3}\n");
   EXPECT_CONTAINS(g, "t.yaml:3:14: perception.euclidean_clusters.ground.tilt: unknown key");
@@ -247,8 +256,14 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("render: {numslices: 2}\n"), "render.numslices: 2 is out of range [4, 64]");
   EXPECT_CONTAINS(ErrorOf("agents: [{path_m: [[0, 0]], appearance: {skin_rgb: [1, 0.5, 2]}}]\n"),
                   "agents[0].appearance.skin_rgb[2]: 2 is out of range [0, 1]");
-  EXPECT_CONTAINS(ErrorOf("sensor:\n  kinect_v1: {min_range_m: 2, max_range_m: 1}\n"),
-                  "t.yaml:2:44: sensor.kinect_v1.max_range_m: 1 must be greater than min_range_m");
+  EXPECT_CONTAINS(ErrorOf("sensor:\n  kinect_v1:\n    range: {min_m: 2, max_m: 1}\n"),
+                  "t.yaml:3:30: sensor.kinect_v1.range.max_m: 1 must be greater than min_m");
+  EXPECT_CONTAINS(ErrorOf("sensor:\n  kinect_v1:\n    grazing: {limit_deg: 90}\n"),
+                  "sensor.kinect_v1.grazing.limit_deg: 90 is out of range (0, 90)");
+  EXPECT_CONTAINS(ErrorOf("sensor:\n  color: {read_rgb: [0.1, 0.2]}\n"),
+                  "sensor.color.read_rgb: ");
+  EXPECT_CONTAINS(ErrorOf("sensor: {fovy_deg: 50, f_px: 500}\n"),
+                  "sensor.f_px: give fovy_deg or f_px, not both");
   EXPECT_CONTAINS(ErrorOf("scene:\n  hall: {min_m: [0, 0], max_m: [10, 0.2]}\n"),
                   "scene.hall.max_m: max_m must exceed min_m by at least 0.5 m");
   EXPECT_CONTAINS(ErrorOf("scene:\n  pillars:\n    - {center_m: [30, 0]}\n"),
@@ -262,7 +277,7 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], kind: robot}\n"),
                   "agents[0].kind: unknown value \"robot\" (allowed: person, child, standing, wheelchair, push_wheelchair, crutches, walking_frame)");
   EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),
-                  "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, ideal)");
+                  "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, kinect_v2, ideal)");
   EXPECT_CONTAINS(ErrorOf("perception: {methods: [hog]}\n"),
                   "perception.methods[0]: unknown method \"hog\" (allowed: euclidean_clusters)");
   EXPECT_CONTAINS(ErrorOf("spawner: {count: 3, region_min_m: [0, 0], region_max_m: [1, 1]}\n"),

@@ -1,4 +1,6 @@
-// The Kinect v1 model on synthetic depth: range limits, lattice, noise level, determinism.
+// The Kinect v1 and v2 models on synthetic inputs with known answers: every effect alone, the
+// published noise curves, the lattice, the projector shadow's side and width, determinism.
+// (The same checks on real renders: tests/apps/sensor_check_test.cc.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +14,50 @@ const Intrinsics kK = Intrinsics::FromFovy(45.6, 640, 480);
 
 cv::Mat Flat(double z) { return cv::Mat(480, 640, CV_32F, cv::Scalar(z)); }
 
+// Only the named effects of a model on.
+DepthSensorConfig Only(DepthModel model) { return DepthSensorConfig::AllOff(model); }
+
+// Standard deviation of (measured − ideal) over valid pixels.
+double ResidualSd(const cv::Mat& measured, const cv::Mat& ideal, double* valid_share = nullptr) {
+  double s = 0, s2 = 0;
+  int n = 0;
+  for (int r = 0; r < measured.rows; ++r)
+    for (int c = 0; c < measured.cols; ++c) {
+      const float z = measured.at<float>(r, c);
+      if (z <= 0) continue;
+      const double d = z - ideal.at<float>(r, c);
+      s += d, s2 += d * d, ++n;
+    }
+  if (valid_share) *valid_share = static_cast<double>(n) / measured.total();
+  return n > 1 ? std::sqrt((s2 - s * s / n) / (n - 1)) : 0.0;
+}
+
+double Share(const cv::Mat& reason, InvalidReason r) {
+  return static_cast<double>(cv::countNonZero(reason == static_cast<uint8_t>(r))) / reason.total();
+}
+
+// A plane turned by `angle` about the camera's y axis through (0, 0, z0): the ideal depth.
+cv::Mat TiltedPlane(double z0, double angle_rad) {
+  cv::Mat z(480, 640, CV_32F);
+  const Eigen::Vector3d n(std::sin(angle_rad), 0, -std::cos(angle_rad));  // faces the camera
+  for (int r = 0; r < 480; ++r)
+    for (int c = 0; c < 640; ++c) {
+      const Eigen::Vector3d ray((c - kK.cx) / kK.fx, (r - kK.cy) / kK.fy, 1.0);
+      z.at<float>(r, c) = static_cast<float>(n.dot(Eigen::Vector3d(0, 0, z0)) / n.dot(ray));
+    }
+  return z;
+}
+
+// A scene with everything in it: wall, a box, nothing, too near, too far.
+cv::Mat Busy() {
+  cv::Mat z = Flat(3.0);
+  z(cv::Rect(200, 100, 120, 200)).setTo(1.2);
+  z(cv::Rect(0, 0, 40, 40)).setTo(0.0);
+  z(cv::Rect(600, 0, 40, 40)).setTo(0.3);
+  z(cv::Rect(600, 440, 40, 40)).setTo(9.0);
+  return z;
+}
+
 TEST(DepthSensorTest, IdealModelCopiesDepthExactly) {
   DepthSensorConfig c;
   c.model = DepthModel::kIdeal;
@@ -23,65 +69,341 @@ TEST(DepthSensorTest, IdealModelCopiesDepthExactly) {
   EXPECT_EQ(cv::countNonZero(why), 0);
 }
 
+TEST(DepthSensorTest, EveryEffectOffEqualsTheIdealRenderExactly) {
+  const cv::Mat ideal = Busy();
+  cv::Mat refl(ideal.size(), CV_32F, cv::Scalar(0.001f));  // would be dark everywhere
+  for (DepthModel model : {DepthModel::kKinectV1, DepthModel::kKinectV2}) {
+    DepthSensor s(DepthSensorConfig::AllOff(model), kK);
+    SensorInputs in;
+    in.ideal_depth_m = &ideal;
+    in.ir_reflectance = &refl;
+    cv::Mat depth, why;
+    s.Apply(in, 5, &depth, &why);
+    EXPECT_EQ(cv::norm(ideal, depth, cv::NORM_INF), 0.0) << DepthModelName(model);
+    // Only "nothing there" is invalid.
+    EXPECT_EQ(cv::countNonZero(why), 40 * 40) << DepthModelName(model);
+    cv::Mat bgr(480, 640, CV_8UC3, cv::Scalar(10, 128, 250)), before = bgr.clone();
+    s.ApplyColor(&bgr, 5);
+    EXPECT_EQ(cv::norm(bgr, before, cv::NORM_INF), 0.0);
+  }
+}
+
 TEST(DepthSensorTest, RangeLimitsMarkReasons) {
-  DepthSensorConfig c;
+  DepthSensorConfig c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.range.enabled = true;
   DepthSensor s(c, kK);
   cv::Mat ideal = Flat(2.0), depth, why;
   ideal.row(0).setTo(0.3);
   ideal.row(1).setTo(7.0);
+  ideal.row(2).setTo(0.0);
   s.Apply(ideal, 0, &depth, &why);
   EXPECT_EQ(why.at<uint8_t>(0, 5), static_cast<uint8_t>(InvalidReason::kTooNear));
   EXPECT_EQ(why.at<uint8_t>(1, 5), static_cast<uint8_t>(InvalidReason::kTooFar));
+  EXPECT_EQ(why.at<uint8_t>(2, 5), static_cast<uint8_t>(InvalidReason::kTooFar));
   EXPECT_EQ(depth.at<float>(0, 5), 0.0f);
   EXPECT_EQ(depth.at<float>(1, 5), 0.0f);
-  EXPECT_EQ(why.at<uint8_t>(2, 5), 0);
-  EXPECT_GT(depth.at<float>(2, 5), 1.8f);
+  EXPECT_EQ(why.at<uint8_t>(3, 5), 0);
+  EXPECT_EQ(depth.at<float>(3, 5), 2.0f);
 }
 
-TEST(DepthSensorTest, DepthFallsOnDisparityLattice) {
-  DepthSensorConfig c;
+TEST(DepthSensorTest, DepthFallsOnDisparityLatticeWithEveryEffectOn) {
+  DepthSensorConfig c;  // defaults: everything on
   DepthSensor s(c, kK);
+  const cv::Mat ideal = Busy(), projector = Busy();
+  SensorInputs in;
+  in.ideal_depth_m = &ideal;
+  in.projector_depth_m = &projector;
   cv::Mat depth, why;
-  s.Apply(Flat(3.0), 4, &depth, &why);
+  s.Apply(in, 4, &depth, &why);
   const double bf = c.kinect_v1.baseline_m * kK.fx;
-  for (int i = 0; i < 2000; ++i) {
+  int checked = 0;
+  for (int i = 0; i < depth.rows * depth.cols; i += 7) {
     const float z = depth.at<float>(i / 640, i % 640);
+    if (z <= 0) continue;
     const double steps = bf / z / c.kinect_v1.disparity_step_px;
     EXPECT_NEAR(steps, std::round(steps), 1e-3) << z;
+    ++checked;
   }
-  // Step at 3 m: 1/8 px × z² / (b f) ≈ 2.63 cm (≈ 2.85e-3 z² at f = 571 px... with b = 7.5 cm).
+  EXPECT_GT(checked, 30000);
+  // Step at 3 m: 1/8 px × z² / (b f) ≈ 2.63 cm at f = 571 px, b = 7.5 cm.
   EXPECT_NEAR(s.QuantisationStep(3.0), 0.125 * 9.0 / bf, 1e-12);
   EXPECT_NEAR(s.QuantisationStep(3.0), 0.0263, 0.0005);
 }
 
-TEST(DepthSensorTest, AxialNoiseMatchesNguyenWithoutQuantisation) {
+// The bound: on a straight-on wall, σ_z at 1–4 m within 15 % of the formula in use
+// (here Nguyen's, which the output matches with quantisation on).
+TEST(DepthSensorTest, AxialSpreadMatchesNguyenWithQuantisation) {
   DepthSensorConfig c;
-  c.kinect_v1.quantisation = false;
+  c.kinect_v1.projector_shadow = false;
   DepthSensor s(c, kK);
   for (double z : {1.0, 2.0, 3.0, 4.0}) {
     cv::Mat depth, why;
-    s.Apply(Flat(z), 1, &depth, &why);
-    cv::Scalar mean, sd;
-    cv::meanStdDev(depth, mean, sd);
+    const cv::Mat ideal = Flat(z);
+    s.Apply(ideal, 1, &depth, &why);
     const double expected = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
-    EXPECT_NEAR(sd[0], expected, 0.03 * expected) << "z=" << z;
-    EXPECT_NEAR(mean[0], z, 0.01 * expected) << "z=" << z;
+    EXPECT_NEAR(s.AxialSigma(z), expected, 1e-12);
+    EXPECT_NEAR(ResidualSd(depth, ideal), expected, 0.15 * expected) << "z=" << z;
   }
+}
+
+TEST(DepthSensorTest, AxialNoiseAloneIsNguyensGaussian) {
+  DepthSensorConfig c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.axial_noise = true;
+  DepthSensor s(c, kK);
+  for (double z : {1.0, 2.0, 3.0, 4.0}) {
+    cv::Mat depth, why;
+    const cv::Mat ideal = Flat(z);
+    s.Apply(ideal, 1, &depth, &why);
+    const double expected = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
+    EXPECT_NEAR(ResidualSd(depth, ideal), expected, 0.03 * expected) << "z=" << z;
+    EXPECT_NEAR(cv::mean(depth)[0], z, 0.01 * expected) << "z=" << z;
+  }
+}
+
+// Beyond 60° Nguyen's angle term: residuals divided by σ_z(z, θ) have unit spread.
+TEST(DepthSensorTest, AngleTermFollowsIncidence) {
+  DepthSensorConfig c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.axial_noise = true;
+  DepthSensor s(c, kK);
+  const cv::Mat ideal = TiltedPlane(2.0, 72.0 * M_PI / 180.0);
+  cv::Mat depth, why;
+  s.Apply(ideal, 3, &depth, &why);
+  double s2 = 0;
+  int n = 0;
+  for (int r = 100; r < 380; r += 2)
+    for (int c = 250; c < 390; c += 2) {
+      const double z = ideal.at<float>(r, c);
+      const Eigen::Vector3d ray((c - kK.cx) / kK.fx, (r - kK.cy) / kK.fy, 1.0);
+      const Eigen::Vector3d nrm(std::sin(72.0 * M_PI / 180), 0, -std::cos(72.0 * M_PI / 180));
+      const double theta = std::acos(std::abs(nrm.dot(ray.normalized())));
+      const double d = (depth.at<float>(r, c) - z) / s.AxialSigma(z, theta);
+      s2 += d * d, ++n;
+    }
+  EXPECT_NEAR(std::sqrt(s2 / n), 1.0, 0.05);
+  // The term itself: 0.0001 θ² / (√z (π/2 − θ)²) = 0.0001 · 16 / √2 at 72° (θ = 2/5 π).
+  EXPECT_NEAR(s.AxialSigma(2.0, 0.4 * M_PI) - s.AxialSigma(2.0, 0.0), 0.0016 / std::sqrt(2.0), 1e-9);
+  EXPECT_EQ(s.AxialSigma(2.0, M_PI / 4), s.AxialSigma(2.0, 0.0));  // none below 60°
+}
+
+// A box at 1 m before a wall at 3 m; the projector 7.5 cm to the right sees the box 42.8 px
+// further left. The band must lie left of the box (away from the projector), b f (1/1 − 1/3)
+// ≈ 28.5 px wide.
+TEST(DepthSensorTest, ProjectorShadowLiesAwayFromTheProjectorWithThePredictedWidth) {
+  DepthSensorConfig c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.projector_shadow = true;
+  DepthSensor s(c, kK);
+  const double bf = c.kinect_v1.baseline_m * kK.fx;
+  cv::Mat ideal = Flat(3.0), projector = Flat(3.0);
+  const int x0 = 300, x1 = 380;  // box columns in the camera image
+  ideal(cv::Range(100, 380), cv::Range(x0, x1)).setTo(1.0);
+  const int shift = static_cast<int>(std::lround(bf / 1.0));
+  projector(cv::Range(100, 380), cv::Range(x0 - shift, x1 - shift)).setTo(1.0);
+  SensorInputs in;
+  in.ideal_depth_m = &ideal;
+  in.projector_depth_m = &projector;
+  cv::Mat depth, why;
+  s.Apply(in, 0, &depth, &why);
+  const int row = 240;
+  int left = 0, right = 0;
+  for (int cc = 0; cc < x0; ++cc) left += why.at<uint8_t>(row, cc) == uint8_t(InvalidReason::kShadow);
+  for (int cc = x1; cc < 640; ++cc) right += why.at<uint8_t>(row, cc) == uint8_t(InvalidReason::kShadow);
+  EXPECT_EQ(right, 0);
+  EXPECT_NEAR(left, s.ShadowWidthPx(1.0, 3.0), 1.0);
+  EXPECT_NEAR(s.ShadowWidthPx(1.0, 3.0), bf * (1.0 - 1.0 / 3.0), 1e-9);
+  // The band touches the box.
+  EXPECT_EQ(why.at<uint8_t>(row, x0 - 1), uint8_t(InvalidReason::kShadow));
+  EXPECT_EQ(why.at<uint8_t>(row, x0), 0);
+}
+
+TEST(DepthSensorTest, EdgesAndGrazingAngles) {
+  DepthSensorConfig c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.edge.enabled = true;
+  DepthSensor s(c, kK);
+  cv::Mat ideal = Flat(3.0), depth, why;
+  ideal(cv::Rect(300, 0, 340, 480)).setTo(2.0);
+  s.Apply(ideal, 0, &depth, &why);
+  // Radius 1: one column on each side of the step.
+  EXPECT_EQ(why.at<uint8_t>(200, 298), 0);
+  EXPECT_EQ(why.at<uint8_t>(200, 299), uint8_t(InvalidReason::kEdge));
+  EXPECT_EQ(why.at<uint8_t>(200, 300), uint8_t(InvalidReason::kEdge));
+  EXPECT_EQ(why.at<uint8_t>(200, 301), 0);
+
+  c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.grazing.enabled = true;  // within 8° of edge-on
+  DepthSensor g(c, kK);
+  // Exactly the pixels whose incidence exceeds 82° (±0.3° for the depth-map normals).
+  for (double tilt_deg : {60.0, 75.0}) {
+    const double tilt = tilt_deg * M_PI / 180;
+    const cv::Mat plane = TiltedPlane(2.0, tilt);
+    g.Apply(plane, 0, &depth, &why);
+    const Eigen::Vector3d nrm(std::sin(tilt), 0, -std::cos(tilt));
+    int grazing = 0, wrong = 0;
+    for (int r = 1; r < 479; ++r)
+      for (int cc = 1; cc < 639; ++cc) {
+        const float z = plane.at<float>(r, cc);
+        if (!(z > 0.5f && z < 10.0f)) continue;  // the plane's far side runs off to infinity
+        const Eigen::Vector3d ray((cc - kK.cx) / kK.fx, (r - kK.cy) / kK.fy, 1.0);
+        const double theta_deg = std::acos(std::abs(nrm.dot(ray.normalized()))) * 180 / M_PI;
+        const bool marked = why.at<uint8_t>(r, cc) == uint8_t(InvalidReason::kGrazing);
+        grazing += marked;
+        if ((theta_deg > 82.3 && !marked) || (theta_deg < 81.7 && marked)) ++wrong;
+      }
+    EXPECT_EQ(wrong, 0) << tilt_deg;
+    EXPECT_GT(grazing, 10000) << tilt_deg;  // 60°: the image's right seventh
+  }
+}
+
+TEST(DepthSensorTest, DarkMaterialRampAndRandomDropout) {
+  DepthSensorConfig c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.dark_material = {true, 0.004};
+  DepthSensor s(c, kK);
+  const cv::Mat ideal = Flat(1.0);
+  cv::Mat refl(ideal.size(), CV_32F), depth, why;
+  refl.colRange(0, 200).setTo(0.002f);    // below: always lost
+  refl.colRange(200, 400).setTo(0.006f);  // halfway up the ramp: half lost
+  refl.colRange(400, 640).setTo(0.5f);    // bright: kept
+  SensorInputs in;
+  in.ideal_depth_m = &ideal;
+  in.ir_reflectance = &refl;
+  s.Apply(in, 0, &depth, &why);
+  const uint8_t dark = uint8_t(InvalidReason::kDarkMaterial);
+  EXPECT_EQ(cv::countNonZero(why.colRange(0, 200) == dark), 200 * 480);
+  EXPECT_NEAR(cv::countNonZero(why.colRange(200, 400) == dark) / (200.0 * 480), 0.5, 0.01);
+  EXPECT_EQ(cv::countNonZero(why.colRange(400, 640) == dark), 0);
+
+  c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.dropout = {true, 0.01};
+  DepthSensor d(c, kK);
+  d.Apply(ideal, 0, &depth, &why);
+  EXPECT_NEAR(Share(why, InvalidReason::kDropout), 0.01, 0.0015);
+}
+
+TEST(DepthSensorTest, LateralNoiseJaggesEdgesOnlyNearThem) {
+  DepthSensorConfig c = Only(DepthModel::kKinectV1);
+  c.kinect_v1.lateral_noise = true;
+  DepthSensor s(c, kK);
+  cv::Mat ideal = Flat(4.0), depth, why;
+  ideal.colRange(320, 640).setTo(2.0);
+  s.Apply(ideal, 0, &depth, &why);
+  int swapped_near = 0, swapped_far = 0;
+  for (int r = 0; r < 480; ++r)
+    for (int cc = 300; cc < 340; ++cc) {
+      const bool swapped = depth.at<float>(r, cc) != ideal.at<float>(r, cc);
+      (std::abs(cc - 319.5) < 3 ? swapped_near : swapped_far) += swapped;
+    }
+  // σ_L = 0.8 px: about a quarter of the pixels beside the edge read across it, none 4+ px away
+  // (|offset| ≥ 4 px is a 5σ draw, beyond the quantile table's tail).
+  EXPECT_GT(swapped_near, 480 * 6 * 0.08);
+  EXPECT_EQ(swapped_far, 0);
 }
 
 TEST(DepthSensorTest, SameSeedSameNoiseOtherSeedOtherNoise) {
   DepthSensorConfig c;
+  c.kinect_v1.dropout.enabled = true;
+  const cv::Mat ideal = Busy();
+  SensorInputs in;
+  in.ideal_depth_m = &ideal;
+  in.projector_depth_m = &ideal;
   DepthSensor a(c, kK);
   c.seed = 2;
   DepthSensor b(c, kK);
-  cv::Mat d1, d2, d3, d4, why;
-  a.Apply(Flat(2.5), 3, &d1, &why);
-  a.Apply(Flat(2.5), 3, &d2, &why);
-  b.Apply(Flat(2.5), 3, &d3, &why);
-  a.Apply(Flat(2.5), 4, &d4, &why);
+  cv::Mat d1, d2, d3, d4, w1, w2, w3;
+  a.Apply(in, 3, &d1, &w1);
+  a.Apply(in, 3, &d2, &w2);
+  b.Apply(in, 3, &d3, &w3);
+  a.Apply(in, 4, &d4, &w3);
   EXPECT_EQ(cv::norm(d1, d2, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(w1, w2, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::norm(d1, d3, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::norm(d1, d4, cv::NORM_INF), 0.0);
+  cv::Mat c1(480, 640, CV_8UC3, cv::Scalar(90, 120, 200)), c2 = c1.clone(), c3 = c1.clone();
+  a.ApplyColor(&c1, 3);
+  a.ApplyColor(&c2, 3);
+  b.ApplyColor(&c3, 3);
+  EXPECT_EQ(cv::norm(c1, c2, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(c1, c3, cv::NORM_INF), 0.0);
+}
+
+// ICL-NUIM: σ(I) = √(I σ_s² + σ_c²) per channel, on [0, 1].
+TEST(DepthSensorTest, ColourNoiseFollowsTheShotAndReadModel) {
+  DepthSensorConfig c;
+  DepthSensor s(c, kK);
+  for (int level : {30, 128, 220}) {
+    cv::Mat bgr(480, 640, CV_8UC3, cv::Scalar(level, level, level));
+    s.ApplyColor(&bgr, 2);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(bgr, mean, sd);
+    for (int ch = 0; ch < 3; ++ch) {
+      const double expected = 255.0 * s.ColorSigma(2 - ch, level / 255.0);  // BGR vs RGB
+      EXPECT_NEAR(sd[ch], expected, 0.08 * expected) << "level " << level << " channel " << ch;
+      EXPECT_NEAR(mean[ch], level, 0.05);
+    }
+  }
+  EXPECT_NEAR(s.ColorSigma(0, 1.0), std::sqrt(0.0104 * 0.0104 + 0.0045 * 0.0045), 1e-12);
+}
+
+TEST(DepthSensorTest, MotionBlurAveragesAlongTheMotion) {
+  DepthSensorConfig c = DepthSensorConfig::AllOff(DepthModel::kKinectV1);
+  c.color.motion_blur = true;
+  c.color.blur_taps = 11;
+  DepthSensor s(c, kK);
+  cv::Mat bgr(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  bgr.colRange(300, 310).setTo(cv::Scalar(200, 200, 200));  // a 10 px stripe
+  cv::Mat motion(480, 640, CV_32FC2, cv::Scalar(0, 0));
+  motion.rowRange(0, 240).setTo(cv::Scalar(20, 0));  // the top half moves 20 px sideways
+  s.ApplyColor(&bgr, 0, &motion);
+  // Top: the stripe smeared over 10 + 20 px at about half its brightness in the middle.
+  EXPECT_NEAR(bgr.at<cv::Vec3b>(100, 305)[0], 200 * 10 / 20.0, 25);
+  EXPECT_GT(bgr.at<cv::Vec3b>(100, 315)[0], 0);
+  EXPECT_GT(bgr.at<cv::Vec3b>(100, 295)[0], 0);
+  // Bottom: unmoved, unchanged.
+  EXPECT_EQ(bgr.at<cv::Vec3b>(300, 305)[0], 200);
+  EXPECT_EQ(bgr.at<cv::Vec3b>(300, 315)[0], 0);
+}
+
+// Kinect v2: Fankhauser's σ_z within 15 % at 1–4 m, millimetre steps, flying pixels between
+// the two surfaces at an edge.
+TEST(DepthSensorTest, KinectV2NoiseLatticeAndFlyingPixels) {
+  const Intrinsics k2 = Intrinsics::FromFovy(60.22, 512, 424);
+  DepthSensorConfig c;
+  c.model = DepthModel::kKinectV2;
+  DepthSensor s(c, k2);
+  for (double z : {1.0, 2.0, 3.0, 4.0}) {
+    const cv::Mat ideal(424, 512, CV_32F, cv::Scalar(z));
+    cv::Mat depth, why;
+    s.Apply(ideal, 1, &depth, &why);
+    const double expected = 1e-3 * (1.5 - 0.5 * z + 0.3 * z * z);
+    EXPECT_NEAR(s.AxialSigma(z), expected, 1e-12);
+    EXPECT_NEAR(ResidualSd(depth, ideal), expected, 0.15 * expected) << "z=" << z;
+    for (int i = 0; i < 3000; i += 3) {
+      const double mm = 1000.0 * depth.at<float>(i / 512, i % 512);
+      EXPECT_NEAR(mm, std::round(mm), 2e-3);
+    }
+  }
+  cv::Mat ideal(424, 512, CV_32F, cv::Scalar(3.0)), depth, why;
+  ideal.colRange(256, 512).setTo(1.0);
+  s.Apply(ideal, 2, &depth, &why);
+  int flying = 0, filtered = 0;
+  for (int r = 0; r < 424; ++r)
+    for (int cc : {255, 256}) {
+      const float z = depth.at<float>(r, cc);
+      if (why.at<uint8_t>(r, cc) == uint8_t(InvalidReason::kEdge)) ++filtered;
+      else if (z > 1.05f && z < 2.95f) ++flying;
+    }
+  EXPECT_NEAR(filtered / (2.0 * 424), 0.5, 0.08);  // filtered_share
+  EXPECT_GT(flying, 0.7 * (2 * 424 - filtered));   // the rest lie between the surfaces
+}
+
+TEST(DepthSensorTest, ReasonImageColoursEachReason) {
+  cv::Mat why(1, kInvalidReasonCount, CV_8U);
+  for (int i = 0; i < kInvalidReasonCount; ++i) why.at<uint8_t>(0, i) = static_cast<uint8_t>(i);
+  const cv::Mat img = ReasonImage(why);
+  for (int i = 0; i < kInvalidReasonCount; ++i)
+    EXPECT_EQ(img.at<cv::Vec3b>(0, i), InvalidReasonColor(static_cast<InvalidReason>(i)));
+  for (int i = 1; i < kInvalidReasonCount; ++i)
+    for (int j = 0; j < i; ++j)
+      EXPECT_NE(InvalidReasonColor(static_cast<InvalidReason>(i)),
+                InvalidReasonColor(static_cast<InvalidReason>(j)));
 }
 
 }  // namespace
