@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "common/files.h"
+#include "apps/pictures.h"
 #include "crowds/body.h"
 #include "crowds/kinds.h"
 #include "render/egl_context.h"
@@ -33,14 +34,6 @@ crowds::Appearance Look(const Eigen::Vector3f& shirt, const Eigen::Vector3f& tro
   a.hair_rgb = hair;
   a.pattern = pattern;
   return a;
-}
-
-void EncodePng(const fs::path& path, const cv::Mat& image) {
-  std::vector<uchar> bytes;
-  CB_CHECK(cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 9}),
-           "cannot encode " << path.string());
-  WriteFileAtomic(path,
-                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace
@@ -115,7 +108,7 @@ void WriteKindGallery(const fs::path& out_dir) {
     cv::Mat tile;
     cv::resize(bgr(crop), tile, {kTileW, kTileH}, 0, 0, cv::INTER_AREA);
     const std::string name(crowds::KindName(kind));
-    EncodePng(out_dir / ("kind_" + name + ".png"), tile);
+    WritePng(out_dir / ("kind_" + name + ".png"), tile, 9);
     cv::Mat labelled(kTileH + kLabelH, kTileW, CV_8UC3, cv::Scalar(255, 255, 255));
     tile.copyTo(labelled(cv::Rect(0, kLabelH, kTileW, kTileH)));
     cv::putText(labelled, name, {8, 19}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(40, 40, 40),
@@ -132,7 +125,7 @@ void WriteKindGallery(const fs::path& out_dir) {
                                    static_cast<int>(i / kCols) * cell_h, kTileW, cell_h)));
   cv::Mat small;
   cv::resize(sheet, small, {}, 0.75, 0.75, cv::INTER_AREA);
-  EncodePng(out_dir / "kinds.png", small);
+  WritePng(out_dir / "kinds.png", small, 9);
 }
 
 }  // namespace crowdbench::apps

@@ -3,6 +3,7 @@
 //                  [--profile]
 //   crowdbench validate SCENARIO.yaml
 //   crowdbench gallery --out DIR
+//   crowdbench sensor-check [--out DIR] [--force] [--frames N] [--model kinect_v1|kinect_v2|both]
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -15,6 +16,7 @@
 #include "apps/report.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
+#include "apps/sensor_check.h"
 #include "common/error.h"
 #include "common/files.h"
 
@@ -83,6 +85,18 @@ int main(int argc, char** argv) {
       "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
   gallery->add_option("--out", gallery_dir, "Output folder")->required();
 
+  std::string check_dir = "runs/sensor_check", check_model = "both";
+  bool check_force = false;
+  int check_frames = 20;
+  CLI::App* check = app.add_subcommand(
+      "sensor-check",
+      "Measure the sensor models on rendered calibration scenes against their formulas");
+  check->add_option("--out", check_dir, "Output folder (default: runs/sensor_check)");
+  check->add_flag("--force", check_force, "Replace the results in an existing output folder");
+  check->add_option("--frames", check_frames, "Noise draws per scene")->check(CLI::Range(2, 1000));
+  check->add_option("--model", check_model, "kinect_v1, kinect_v2 or both")
+      ->check(CLI::IsMember({"kinect_v1", "kinect_v2", "both"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help
@@ -103,6 +117,21 @@ int main(int argc, char** argv) {
     if (*gallery) {
       cb::apps::WriteKindGallery(gallery_dir);
       std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", gallery_dir.c_str());
+      return 0;
+    }
+    if (*check) {
+      cb::apps::SensorCheckOptions o;
+      o.frames = check_frames;
+      if (check_model == "kinect_v1") o.models = {cb::render::DepthModel::kKinectV1};
+      if (check_model == "kinect_v2") o.models = {cb::render::DepthModel::kKinectV2};
+      cb::CheckOutputDir(check_dir, check_force);  // before minutes of rendering
+      std::fprintf(stderr, "sensor-check: rendering calibration scenes...\n");
+      const cb::apps::SensorCheckResult r = cb::apps::RunSensorCheck(o);
+      cb::apps::WriteSensorCheck(r, check_dir, check_force);
+      std::cout << cb::apps::SensorCheckTable(r);
+      std::cout << "results: " << check_dir
+                << "/ (sensor_noise.csv, sensor_shadow.csv, sensor_reasons.csv, sensor_check.png, "
+                   "box_reasons.png)\n";
       return 0;
     }
     const Loaded l = Load(scenario_path, seed);

@@ -3,11 +3,21 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/error.h"
+#include "common/files.h"
 #include "crowds/kinds.h"
 
 namespace crowdbench::apps {
+
+void WritePng(const std::filesystem::path& path, const cv::Mat& image, int compression) {
+  std::vector<uchar> bytes;
+  CB_CHECK(cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, compression}),
+           "cannot encode " << path.string());
+  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
 namespace {
 
 const cv::Scalar kFound(0, 200, 0), kMissed(0, 0, 255), kOptional(160, 160, 160),

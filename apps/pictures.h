@@ -2,6 +2,7 @@
 // Pictures of a run, for people: the sensor's view with the ground truth and detections drawn in,
 // and top-down maps of the floor.
 
+#include <filesystem>
 #include <opencv2/core.hpp>
 
 #include "apps/scenario.h"
@@ -11,6 +12,10 @@
 #include "sim/ground_truth.h"
 
 namespace crowdbench::apps {
+
+/// Encodes `image` as PNG and writes it atomically (temporary name, then rename).
+/// @throws Error when encoding or writing fails.
+void WritePng(const std::filesystem::path& path, const cv::Mat& image, int compression = 3);
 
 /// The RGB image with ground-truth boxes (green found, red missed, grey not required) and
 /// visibility, detections as feet-to-top lines (cyan, magenta when false), invalid depth tinted.

@@ -26,12 +26,6 @@ std::unique_ptr<perception::Method> MakeMethod(const std::string& name, const Sc
   CB_FAIL("unknown perception method '" << name << "' (allowed: euclidean_clusters)");
 }
 
-void WritePng(const fs::path& path, const cv::Mat& image) {
-  std::vector<uchar> bytes;
-  CB_CHECK(cv::imencode(".png", image, bytes), "cannot encode " << path.string());
-  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-
 void Progress(int done, int total, double elapsed_s) {
   const int width = 30;
   const int filled = total ? width * done / total : width;

@@ -101,20 +101,37 @@ BENCHMARK(BM_BareMujocoLoop)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The Kinect v1 sensor model alone on a 640×480 depth image.
-void BM_KinectV1Model(benchmark::State& state) {
-  cb::render::DepthSensorConfig config;
-  const auto K = cb::render::Intrinsics::FromFovy(45.6, 640, 480);
-  cb::render::DepthSensor sensor(config, K);
-  cv::Mat ideal(480, 640, CV_32F);
-  for (int r = 0; r < 480; ++r)
-    for (int c = 0; c < 640; ++c) ideal.at<float>(r, c) = 0.6f + 5.0f * (r * 640 + c) / (640.f * 480.f);
-  cv::Mat depth, reason;
-  int frame = 0;
-  for (auto _ : state) sensor.Apply(ideal, frame++, &depth, &reason);
+// The sensor models alone (depth + colour) on the inputs of a real frame of the default
+// scenario: v1 at 640×480 (with the projector's depth and the IR reflectance), v2 at 512×424.
+void BM_SensorModel(benchmark::State& state) {
+  const bool v2 = state.range(0) == 2;
+  cb::apps::Scenario s = cb::apps::DefaultScenario();
+  if (v2) {
+    s.sensor.model = cb::render::DepthModel::kKinectV2;
+    s.world.camera.width_px = 512;
+    s.world.camera.height_px = 424;
+    s.world.camera.fovy_deg = 60.22;
+  }
+  cb::render::FrameSource source(SourceConfig(s, false));
+  cb::render::SensorFrame frame;
+  cb::sim::TruthFrame truth;
+  cb::render::TruthImages images;
+  for (int i = 0; i < 20; ++i) source.Next(&frame, &truth, &images, nullptr);  // people in view
+  cb::render::DepthSensor sensor(s.sensor, source.intrinsics());
+  cb::render::SensorInputs in;
+  in.ideal_depth_m = &images.ideal_depth_m;
+  in.projector_depth_m = images.projector_depth_m.empty() ? nullptr : &images.projector_depth_m;
+  in.ir_reflectance = images.ir_reflectance.empty() ? nullptr : &images.ir_reflectance;
+  cv::Mat depth, reason, bgr;
+  int index = 0;
+  for (auto _ : state) {
+    sensor.Apply(in, index, &depth, &reason);
+    frame.bgr.copyTo(bgr);
+    sensor.ApplyColor(&bgr, index++);
+  }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_KinectV1Model)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SensorModel)->Arg(1)->Arg(2)->ArgNames({"kinect"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

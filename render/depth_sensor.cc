@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
@@ -46,33 +47,16 @@ const float* CoarseNormalTable() {
   return table.data();
 }
 
-// acos with |error| < 7e-5 rad (Abramowitz & Stegun 4.4.45), x in [0, 1].
-inline float FastAcos(float x) {
-  return std::sqrt(1.0f - x) * (1.5707288f + x * (-0.2121144f + x * (0.0742610f - 0.0187293f * x)));
-}
-
-// Random bits handed out 8 or 16 at a time.
-class BitSource {
- public:
-  explicit BitSource(uint64_t seed) : rng_(seed) {}
-  uint32_t Take16() { return Take(16); }
-  uint32_t Take8() { return Take(8); }
-
- private:
-  uint32_t Take(int n) {
-    if (left_ < n) bits_ = rng_.Next(), left_ = 64;
-    const uint32_t v = static_cast<uint32_t>(bits_ & ((1ull << n) - 1));
-    bits_ >>= n, left_ -= n;
-    return v;
-  }
-  Rng rng_;
-  uint64_t bits_ = 0;
-  int left_ = 0;
-};
-
 uint64_t RowSeed(uint64_t frame_seed, int row, uint64_t concern) {
   return frame_seed ^ Mix64(static_cast<uint64_t>(row) * 0x9E3779B97F4A7C15ull + concern);
 }
+
+// Round to nearest for x ≥ 0 without libm (std::lrint / nearbyint are calls without SSE4.1).
+inline int RoundToInt(float x) { return static_cast<int>(x + 0.5f); }
+// Round a small offset (|x| < 64) to nearest without a branch: random signs would mispredict.
+inline int RoundOffset(float x) { return static_cast<int>(x + 64.5f) - 64; }
+
+inline float Unit16(uint64_t bits) { return ((bits & 0xFFFF) + 0.5f) * (1.0f / 65536.0f); }
 
 // Local minimum and maximum of the ideal depth over a (2r+1)² window: the depth-edge test.
 void LocalMinMax(const cv::Mat& z, int radius, cv::Mat* zmin, cv::Mat* zmax) {
@@ -81,44 +65,57 @@ void LocalMinMax(const cv::Mat& z, int radius, cv::Mat* zmin, cv::Mat* zmax) {
   cv::dilate(z, *zmax, k, {-1, -1}, 1, cv::BORDER_REPLICATE);
 }
 
-// Incidence angle geometry of a depth map: cos θ between the surface normal and the viewing ray
-// at pixel (c, r), the depth gradient taken one-sided towards the smoother neighbour.
-struct NormalGeometry {
-  float fx, fy, cx, cy;
-  float CosIncidence(const cv::Mat& z, int r, int c) const {
-    const float z0 = z.ptr<float>(r)[c];
-    auto grad = [z0](float a, float b) {  // a: previous neighbour, b: next
-      const float da = a > 0 ? z0 - a : 1e9f, db = b > 0 ? b - z0 : 1e9f;
-      const float g = std::abs(da) < std::abs(db) ? da : db;
-      return g > 1e8f ? 0.0f : g;
-    };
-    const float* row = z.ptr<float>(r);
-    const float gx = grad(c > 0 ? row[c - 1] : 0.0f, c + 1 < z.cols ? row[c + 1] : 0.0f);
-    const float gy = grad(r > 0 ? z.ptr<float>(r - 1)[c] : 0.0f,
-                          r + 1 < z.rows ? z.ptr<float>(r + 1)[c] : 0.0f);
-    // P(u, v) = z (x̂, ŷ, 1) with x̂ = (u − cx)/fx, ŷ = (v − cy)/fy; n = ∂P/∂u × ∂P/∂v.
-    const float xh = (c - cx) / fx, yh = (r - cy) / fy;
-    const float ux = z0 / fx + xh * gx, uy = yh * gx, uz = gx;
-    const float vx = xh * gy, vy = z0 / fy + yh * gy, vz = gy;
-    const float nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-    const float dot = nx * xh + ny * yh + nz;
-    const float n2 = nx * nx + ny * ny + nz * nz, r2 = xh * xh + yh * yh + 1.0f;
-    return n2 > 0 ? std::min(1.0f, std::abs(dot) / std::sqrt(n2 * r2)) : 1.0f;
+// The incidence angle θ between surface normal and viewing ray, from the depth map. With
+// P(u, v) = z (x̂, ŷ, 1), x̂ = (u − cx)/fx, ŷ = (v − cy)/fy and the depth gradient (gx, gy) per
+// pixel, ∂P/∂u × ∂P/∂v ∝ n = (−fx gx, −fy gy, z + x̂ fx gx + ŷ fy gy) and n · (x̂, ŷ, 1) = z, so
+// cos²θ = z² / (|n|² (1 + x̂² + ŷ²)): one division, no root. The gradient is taken one-sided
+// towards the smoother neighbour, so a pixel beside a silhouette sees its own surface.
+struct Incidence {
+  static constexpr int kTable = 4096;
+  std::vector<float> x_hat;         // per column
+  std::vector<float> theta;         // θ at cos²θ = (i + ½) / kTable
+  std::vector<float> lateral_px;    // Nguyen's σ_L(θ) = 0.8 + 0.035 θ / (π/2 − θ), same index
+  float fx = 0, fy = 0, cy = 0;
+
+  explicit Incidence(const Intrinsics& k)
+      : fx(static_cast<float>(k.fx)), fy(static_cast<float>(k.fy)), cy(static_cast<float>(k.cy)) {
+    for (int c = 0; c < k.width; ++c) x_hat.push_back(static_cast<float>((c - k.cx) / k.fx));
+    for (int i = 0; i < kTable; ++i) {
+      theta.push_back(std::min(static_cast<float>(std::acos(std::sqrt((i + 0.5) / kTable))),
+                               kHalfPi - 1e-3f));
+      lateral_px.push_back(0.8f + 0.035f * theta.back() / (kHalfPi - theta.back()));
+    }
+  }
+  static int Index(float cos2) { return std::min(kTable - 1, static_cast<int>(cos2 * kTable)); }
+  float Theta(float cos2) const { return theta[Index(cos2)]; }
+  /// cos²θ for a whole row into out[0, w), written branch-free so that it vectorises.
+  void Cos2Row(const float* up, const float* row, const float* down, int w, float yh,
+               float* out) const {
+    const float* xh = x_hat.data();
+    const float ry = 1.0f + yh * yh;
+    for (int c = 0; c < w; ++c) {
+      const float z0 = row[c];
+      const float l = c > 0 ? row[c - 1] : 0.0f, rt = c + 1 < w ? row[c + 1] : 0.0f;
+      const float u = up ? up[c] : 0.0f, d = down ? down[c] : 0.0f;
+      const float dl = l > 0 ? z0 - l : 1e9f, dr = rt > 0 ? rt - z0 : 1e9f;
+      const float du = u > 0 ? z0 - u : 1e9f, dd = d > 0 ? d - z0 : 1e9f;
+      float gx = std::abs(dl) < std::abs(dr) ? dl : dr;
+      float gy = std::abs(du) < std::abs(dd) ? du : dd;
+      gx = gx > 1e8f ? 0.0f : gx;
+      gy = gy > 1e8f ? 0.0f : gy;
+      const float a = fx * gx, b = fy * gy, t = z0 + xh[c] * a + yh * b;
+      const float den = (a * a + b * b + t * t) * (ry + xh[c] * xh[c]);
+      out[c] = den > 0 ? std::min(1.0f, z0 * z0 / den) : 1.0f;
+    }
   }
 };
 
-// Whether a pixel showing reflectance `refl` at depth z returns too little IR: ramp from
-// always (return ≤ m) to never (return ≥ 2m).
-inline bool DarkDrop(float refl, float z, float min_return, BitSource& bits) {
-  const float ret = refl / (z * z);
+// Whether a pixel showing reflectance `refl` at 1/z = inv_z returns too little IR: a ramp from
+// always (return ≤ m) to never (return ≥ 2m). `u` uniform in (0, 1).
+inline bool DarkDrop(float refl, float inv_z, float min_return, float u) {
+  const float ret = refl * inv_z * inv_z;
   if (ret >= 2.0f * min_return) return false;
-  if (ret <= min_return) return true;
-  const float p = (2.0f * min_return - ret) / min_return;
-  return (bits.Take16() + 0.5f) * (1.0f / 65536.0f) < p;
-}
-
-inline bool Dropout(const DropoutConfig& d, BitSource& bits) {
-  return d.enabled && (bits.Take16() + 0.5f) * (1.0f / 65536.0f) < d.probability;
+  return ret <= min_return || u < (2.0f * min_return - ret) / min_return;
 }
 
 void CheckRange(const RangeLimits& r, const char* model) {
@@ -230,6 +227,20 @@ DepthSensor::DepthSensor(const DepthSensorConfig& config, const Intrinsics& intr
              "sensor: dropout.probability must lie in [0, 1]");
   CB_CHECK(config_.color.exposure_s >= 0 && config_.color.blur_taps >= 2,
            "sensor.color: exposure_s >= 0 and blur_taps >= 2 required");
+  if (config_.model == DepthModel::kKinectV1) {
+    // Tables for the per-pixel loop: the axial σ below 60° by millimetre of depth (reduced by
+    // the quantisation's variance when so configured) and the depth of each disparity count.
+    const double bf = k1.baseline_m * intrinsics_.fx;
+    for (int mm = 0; mm <= 20000; ++mm) {
+      const double z = 1e-3 * mm, sz = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
+      const double q = k1.disparity_step_px * z * z / bf;
+      const bool reduce = k1.quantisation && k1.noise_includes_quantisation;
+      sigma_by_mm_.push_back(static_cast<float>(reduce ? std::sqrt(std::max(0.0, sz * sz - q * q / 12)) : sz));
+    }
+    const float bf_over_step = static_cast<float>(bf / k1.disparity_step_px);
+    depth_of_steps_.push_back(std::numeric_limits<float>::infinity());
+    for (int n = 1; n < 4096; ++n) depth_of_steps_.push_back(bf_over_step / static_cast<float>(n));
+  }
   if (config_.color.enabled) {
     // ICL-NUIM (Handa et al. 2014): I' = I + √I σ_s N + σ_c N; the two Gaussians add to one of
     // variance I σ_s² + σ_c², drawn from 256 quantiles and rounded to the 8-bit output.
@@ -342,12 +353,18 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
   const float zmax = k.range.enabled ? static_cast<float>(k.range.max_m) : 1e30f;
   const float bf = static_cast<float>(k.baseline_m * intrinsics_.fx);
   const float step = static_cast<float>(k.disparity_step_px);
+  const float inv_step = 1.0f / step, bf_over_step = bf / step;
   const float jump = static_cast<float>(k.edge.jump_ratio);
-  const float cos_grazing = static_cast<float>(std::sin(k.grazing.limit_deg * M_PI / 180.0));
+  const float sin2_limit = static_cast<float>(std::pow(std::sin(k.grazing.limit_deg * M_PI / 180.0), 2));
   const float min_return = static_cast<float>(k.dark_material.min_return);
+  const float dropout = k.dropout.enabled ? static_cast<float>(k.dropout.probability) : -1.0f;
   const bool need_angle = k.grazing.enabled || k.axial_noise || k.lateral_noise;
-  const NormalGeometry geo{static_cast<float>(intrinsics_.fx), static_cast<float>(intrinsics_.fy),
-                           static_cast<float>(intrinsics_.cx), static_cast<float>(intrinsics_.cy)};
+  const bool reduce = k.quantisation && k.noise_includes_quantisation;
+  const Incidence geo(intrinsics_);
+  const float* sigma_by_mm = sigma_by_mm_.data();
+  const int sigma_last = static_cast<int>(sigma_by_mm_.size()) - 1;
+  const float* depth_of_steps = depth_of_steps_.data();
+  const int depth_of_steps_size = static_cast<int>(depth_of_steps_.size());
   cv::Mat local_min, local_max;
   if (k.edge.enabled) LocalMinMax(ideal, k.edge.radius_px, &local_min, &local_max);
   const float* q16 = NormalQuantileTable();
@@ -358,9 +375,13 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
   constexpr float kShadowTolerance = 0.02f;
 
   ParallelRows(h, [&](int row_begin, int row_end) {
+    std::vector<float> cos2_row(w, 1.0f);
     for (int r = row_begin; r < row_end; ++r) {
-      BitSource bits(RowSeed(frame_seed, r, 0xD1));
+      Rng rng(RowSeed(frame_seed, r, 0xD1));
       const float* z_in = ideal.ptr<float>(r);
+      const float* up = r > 0 ? ideal.ptr<float>(r - 1) : nullptr;
+      const float* down = r + 1 < h ? ideal.ptr<float>(r + 1) : nullptr;
+      if (need_angle) geo.Cos2Row(up, z_in, down, w, (r - geo.cy) / geo.fy, cos2_row.data());
       const float* proj = in.projector_depth_m ? in.projector_depth_m->ptr<float>(r) : nullptr;
       const float* refl = in.ir_reflectance ? in.ir_reflectance->ptr<float>(r) : nullptr;
       const float* lo = k.edge.enabled ? local_min.ptr<float>(r) : nullptr;
@@ -369,68 +390,76 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
       uint8_t* why = reason->ptr<uint8_t>(r);
       for (int c = 0; c < w; ++c) {
         const float z0 = z_in[c];
+        // One draw per pixel: bits 0–15 axial, 16–23 and 24–31 lateral, 32–47 dark material,
+        // 48–63 dropout.
+        const uint64_t bits = rng.Next();
         InvalidReason bad = InvalidReason::kValid;
-        if (z0 <= 0.0f || z0 > zmax) {
+        float cos2 = 1.0f;
+        const float inv_z = 1.0f / z0;
+        if (!(z0 > 0.0f) || z0 > zmax) {
           bad = InvalidReason::kTooFar;  // nothing hit reads as out of range
         } else if (z0 < zmin) {
           bad = InvalidReason::kTooNear;
-        } else if (k.projector_shadow) {
-          const float u = c - bf / z0;
-          const int c0 = static_cast<int>(std::floor(u));
-          if (c0 >= 0 && c0 + 1 < w) {
+        } else if (proj) {
+          const float u = c - bf * inv_z;
+          const int c0 = static_cast<int>(u);
+          if (u >= 0 && c0 + 1 < w) {
             const float limit = z0 * (1.0f - kShadowTolerance);
             const float p0 = proj[c0], p1 = proj[c0 + 1];
             if (p0 > 0 && p1 > 0 && p0 < limit && p1 < limit) bad = InvalidReason::kShadow;
           }
         }
-        if (bad == InvalidReason::kValid && k.edge.enabled &&
+        if (bad == InvalidReason::kValid && lo &&
             (lo[c] <= 0.0f || z0 - lo[c] > jump * z0 || hi[c] - z0 > jump * z0))
           bad = InvalidReason::kEdge;
-        float cos_t = 1.0f;
         if (bad == InvalidReason::kValid && need_angle) {
-          cos_t = geo.CosIncidence(ideal, r, c);
-          if (k.grazing.enabled && cos_t < cos_grazing) bad = InvalidReason::kGrazing;
+          cos2 = cos2_row[c];
+          if (k.grazing.enabled && cos2 < sin2_limit) bad = InvalidReason::kGrazing;
         }
-        if (bad == InvalidReason::kValid && k.dark_material.enabled && refl &&
-            DarkDrop(refl[c], z0, min_return, bits))
+        if (bad == InvalidReason::kValid && refl && k.dark_material.enabled &&
+            DarkDrop(refl[c], inv_z, min_return, Unit16(bits >> 32)))
           bad = InvalidReason::kDarkMaterial;
-        if (bad == InvalidReason::kValid && Dropout(k.dropout, bits)) bad = InvalidReason::kDropout;
+        if (bad == InvalidReason::kValid && Unit16(bits >> 48) < dropout) bad = InvalidReason::kDropout;
         if (bad != InvalidReason::kValid) {
           z_out[c] = 0.0f;
           why[c] = static_cast<uint8_t>(bad);
           continue;
         }
-        const float theta = (k.axial_noise || k.lateral_noise) ? FastAcos(cos_t) : 0.0f;
+        const int angle = Incidence::Index(cos2);
         float z = z0;
         if (k.lateral_noise) {
           // Nguyen 2012, Eq. 6: the depth comes from a pixel displaced by N(0, σ_L) in u and v.
-          const float sl = 0.8f + 0.035f * theta / (kHalfPi - theta);
-          const int du = static_cast<int>(std::lrint(sl * q8[bits.Take8()]));
-          const int dv = static_cast<int>(std::lrint(sl * q8[bits.Take8()]));
-          if (du != 0 || dv != 0) {
-            const int cc = std::clamp(c + du, 0, w - 1), rr = std::clamp(r + dv, 0, h - 1);
-            z = ideal.ptr<float>(rr)[cc];
-            if (z <= 0.0f || z > zmax || z < zmin) {  // read across the silhouette's edge
-              z_out[c] = 0.0f;
-              why[c] = static_cast<uint8_t>(InvalidReason::kEdge);
-              continue;
-            }
+          const float sl = geo.lateral_px[angle];
+          const int du = RoundOffset(sl * q8[(bits >> 16) & 0xFF]);
+          const int dv = RoundOffset(sl * q8[(bits >> 24) & 0xFF]);
+          const int cc = std::clamp(c + du, 0, w - 1), rr = std::clamp(r + dv, 0, h - 1);
+          z = ideal.ptr<float>(rr)[cc];
+          if (!(z > 0.0f) || z > zmax || z < zmin) {  // read across the silhouette's edge
+            z_out[c] = 0.0f;
+            why[c] = static_cast<uint8_t>(InvalidReason::kEdge);
+            continue;
           }
         }
         if (k.axial_noise) {
-          const float dz = z - 0.4f;
-          float s = 0.0012f + 0.0019f * dz * dz;
-          if (theta > kHalfPi / 1.5f) {  // θ > 60°
-            const float g = kHalfPi - std::min(theta, kHalfPi - 1e-3f);
-            s += 0.0001f / std::sqrt(z) * theta * theta / (g * g);
+          // Nguyen 2012, Eq. 7, and its θ > 60° term (below 60° from the table by depth).
+          float s;
+          if (cos2 >= 0.25f) {
+            s = sigma_by_mm[std::min(sigma_last, RoundToInt(1000.0f * z))];
+          } else {
+            const float dz = z - 0.4f, theta = geo.theta[angle], g = kHalfPi - theta;
+            s = 0.0012f + 0.0019f * dz * dz + 0.0001f * theta * theta / (std::sqrt(z) * g * g);
+            if (reduce) {
+              const float q = step * z * z / bf;
+              s = std::sqrt(std::max(0.0f, s * s - q * q * (1.0f / 12.0f)));
+            }
           }
-          if (k.quantisation && k.noise_includes_quantisation) {
-            const float q = step * z * z / bf;
-            s = std::sqrt(std::max(0.0f, s * s - q * q * (1.0f / 12.0f)));
-          }
-          z += s * q16[bits.Take16()];
+          z += s * q16[bits & 0xFFFF];
         }
-        if (k.quantisation) z = bf / (std::nearbyint(bf / z / step) * step);
+        if (k.quantisation) {
+          // z = b f / (k · step) for the nearest whole number k of disparity steps.
+          const int steps = RoundToInt(bf * inv_step / z);
+          z = steps < depth_of_steps_size ? depth_of_steps[steps] : bf_over_step / static_cast<float>(steps);
+        }
         z_out[c] = z;
         why[c] = 0;
       }
@@ -446,20 +475,26 @@ void DepthSensor::ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv:
   const float zmin = k.range.enabled ? static_cast<float>(k.range.min_m) : 0.0f;
   const float zmax = k.range.enabled ? static_cast<float>(k.range.max_m) : 1e30f;
   const float jump = static_cast<float>(k.edge.jump_ratio);
-  const float cos_grazing = static_cast<float>(std::sin(k.grazing.limit_deg * M_PI / 180.0));
+  const float sin2_limit = static_cast<float>(std::pow(std::sin(k.grazing.limit_deg * M_PI / 180.0), 2));
   const float min_return = static_cast<float>(k.dark_material.min_return);
+  const float dropout = k.dropout.enabled ? static_cast<float>(k.dropout.probability) : -1.0f;
   const float out_step = static_cast<float>(k.output_step_m);
+  const float inv_out_step = out_step > 0 ? 1.0f / out_step : 0.0f;
   const float filtered = static_cast<float>(k.filtered_share);
-  const NormalGeometry geo{static_cast<float>(intrinsics_.fx), static_cast<float>(intrinsics_.fy),
-                           static_cast<float>(intrinsics_.cx), static_cast<float>(intrinsics_.cy)};
+  const Incidence geo(intrinsics_);
   cv::Mat local_min, local_max;
   if (k.edge.enabled) LocalMinMax(ideal, k.edge.radius_px, &local_min, &local_max);
   const float* q16 = NormalQuantileTable();
 
+  const bool need_angle = k.grazing.enabled || k.axial_noise;
   ParallelRows(h, [&](int row_begin, int row_end) {
+    std::vector<float> cos2_row(w, 1.0f);
     for (int r = row_begin; r < row_end; ++r) {
-      BitSource bits(RowSeed(frame_seed, r, 0xD2));
+      Rng rng(RowSeed(frame_seed, r, 0xD2));
       const float* z_in = ideal.ptr<float>(r);
+      const float* up = r > 0 ? ideal.ptr<float>(r - 1) : nullptr;
+      const float* down = r + 1 < h ? ideal.ptr<float>(r + 1) : nullptr;
+      if (need_angle) geo.Cos2Row(up, z_in, down, w, (r - geo.cy) / geo.fy, cos2_row.data());
       const float* refl = in.ir_reflectance ? in.ir_reflectance->ptr<float>(r) : nullptr;
       const float* lo = k.edge.enabled ? local_min.ptr<float>(r) : nullptr;
       const float* hi = k.edge.enabled ? local_max.ptr<float>(r) : nullptr;
@@ -467,48 +502,49 @@ void DepthSensor::ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv:
       uint8_t* why = reason->ptr<uint8_t>(r);
       for (int c = 0; c < w; ++c) {
         float z = z_in[c];
+        // Bits 0–15 axial, 16–31 the driver's filter, 32–47 the flying pixel's mix, 48–63 dark
+        // material; a second draw for the dropout.
+        const uint64_t bits = rng.Next();
+        const uint64_t bits2 = dropout >= 0 ? rng.Next() : 0;
         InvalidReason bad = InvalidReason::kValid;
-        if (z <= 0.0f || z > zmax) bad = InvalidReason::kTooFar;
+        if (!(z > 0.0f) || z > zmax) bad = InvalidReason::kTooFar;
         else if (z < zmin) bad = InvalidReason::kTooNear;
         bool at_edge = false;
-        float other = 0.0f;  // the surface across the edge
-        if (bad == InvalidReason::kValid && k.edge.enabled) {
+        if (bad == InvalidReason::kValid && lo) {
           const bool near_edge = lo[c] <= 0.0f || z - lo[c] > jump * z;
           const bool far_edge = hi[c] - z > jump * z;
           at_edge = near_edge || far_edge;
-          other = far_edge ? hi[c] : lo[c];
-        }
-        if (at_edge) {
-          // A flying pixel, unless the driver's filter removed it or nothing lies across the edge.
-          if (!k.flying_pixels || other <= 0.0f ||
-              (bits.Take16() + 0.5f) * (1.0f / 65536.0f) < filtered) {
-            bad = InvalidReason::kEdge;
-          } else {
-            const float a = (bits.Take16() + 0.5f) * (1.0f / 65536.0f);
-            z += a * (other - z);
+          const float other = far_edge ? hi[c] : lo[c];  // the surface across the edge
+          // A ToF pixel on an edge integrates both surfaces: a flying pixel between them, unless
+          // the driver's filter removed it or nothing lies across the edge.
+          if (at_edge) {
+            if (!k.flying_pixels || other <= 0.0f || Unit16(bits >> 16) < filtered)
+              bad = InvalidReason::kEdge;
+            else
+              z += Unit16(bits >> 32) * (other - z);
           }
         }
-        float cos_t = 1.0f;
-        if (bad == InvalidReason::kValid && !at_edge && (k.grazing.enabled || k.axial_noise)) {
-          cos_t = geo.CosIncidence(ideal, r, c);
-          if (k.grazing.enabled && cos_t < cos_grazing) bad = InvalidReason::kGrazing;
+        float cos2 = 1.0f;
+        if (bad == InvalidReason::kValid && !at_edge && need_angle) {
+          cos2 = cos2_row[c];
+          if (k.grazing.enabled && cos2 < sin2_limit) bad = InvalidReason::kGrazing;
         }
-        if (bad == InvalidReason::kValid && k.dark_material.enabled && refl &&
-            DarkDrop(refl[c], z, min_return, bits))
+        if (bad == InvalidReason::kValid && refl && k.dark_material.enabled &&
+            DarkDrop(refl[c], 1.0f / z, min_return, Unit16(bits >> 48)))
           bad = InvalidReason::kDarkMaterial;
-        if (bad == InvalidReason::kValid && Dropout(k.dropout, bits)) bad = InvalidReason::kDropout;
+        if (bad == InvalidReason::kValid && Unit16(bits2) < dropout) bad = InvalidReason::kDropout;
         if (bad != InvalidReason::kValid) {
           z_out[c] = 0.0f;
           why[c] = static_cast<uint8_t>(bad);
           continue;
         }
         if (k.axial_noise) {
-          const float t = std::min(FastAcos(cos_t), kHalfPi - 1e-3f);
-          const float g = kHalfPi - t;
+          // Fankhauser et al. 2015: σ_z = 1.5 − 0.5 z + 0.3 z² + 0.1 z^1.5 θ² / (π/2 − θ)² mm.
+          const float t = geo.Theta(cos2), g = kHalfPi - t;
           const float mm = 1.5f - 0.5f * z + 0.3f * z * z + 0.1f * z * std::sqrt(z) * t * t / (g * g);
-          z += 1e-3f * mm * q16[bits.Take16()];
+          z += 1e-3f * mm * q16[bits & 0xFFFF];
         }
-        if (out_step > 0) z = out_step * std::nearbyint(z / out_step);
+        if (out_step > 0) z = out_step * static_cast<float>(RoundToInt(z * inv_out_step));
         z_out[c] = z;
         why[c] = 0;
       }

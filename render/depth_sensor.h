@@ -182,6 +182,8 @@ class DepthSensor {
   Intrinsics intrinsics_;
   // Colour noise as a table: out = table[(channel · 256 + in) · 256 + u8 draw].
   std::vector<uint8_t> color_table_;
+  std::vector<float> sigma_by_mm_;     // v1: axial σ (m) below 60° at z = i mm
+  std::vector<float> depth_of_steps_;  // v1: b f / (i · step) (m)
 };
 
 /// Standard normal quantiles at (i + 0.5) / 65536, for fast table-driven Gaussian draws.

@@ -14,3 +14,5 @@ crowdbench_add_test(crowd_test SOURCES crowds/crowd_test.cc DEPS crowdbench::cro
 crowdbench_add_test(crowd_scenario_test SOURCES crowds/crowd_scenario_test.cc DEPS crowdbench::apps
                     LABEL scenario)
 crowdbench_add_test(body_test SOURCES crowds/body_test.cc DEPS crowdbench::render)
+crowdbench_add_test(sensor_check_test SOURCES apps/sensor_check_test.cc DEPS crowdbench::apps
+                    LABEL scenario)

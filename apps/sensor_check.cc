@@ -1,0 +1,431 @@
+#include "apps/sensor_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "apps/pictures.h"
+#include "common/error.h"
+#include "common/files.h"
+#include "common/format.h"
+#include "common/stats.h"
+#include "render/frame_source.h"
+
+namespace crowdbench::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using render::DepthModel;
+using render::InvalidReason;
+
+constexpr double kCameraHeight_m = 1.5;
+constexpr int kRoiHalf_px = 32;  // central 64 × 64 px
+
+// The empty calibration room: the sensor at the origin looking along +x, level.
+sim::WorldConfig CalibrationWorld(DepthModel model, const std::string& targets) {
+  sim::WorldConfig c;
+  c.hall.min_m = {-2, -12};
+  c.hall.max_m = {12, 12};
+  c.hall.wall_height_m = 5.0;
+  c.hall.shadows = false;
+  c.camera.position_m = {0, 0};
+  c.camera.height_m = kCameraHeight_m;
+  c.camera.yaw_deg = 0;
+  c.camera.pitch_deg = 0;
+  if (model == DepthModel::kKinectV2) {
+    c.camera.width_px = 512;
+    c.camera.height_px = 424;
+    c.camera.fovy_deg = 2.0 * std::atan(212.0 / 365.5) * 180.0 / M_PI;
+  }
+  c.extra_worldbody = targets;
+  return c;
+}
+
+// A flat panel whose front face has its centre at distance d on the optical axis, turned by
+// `angle` about the vertical, `half_w` × `half_h` m.
+std::string Panel(const std::string& name, double d, double angle_rad, double half_w,
+                  double half_h) {
+  constexpr double kHalfThickness_m = 0.05;
+  const Eigen::Vector3d face(d, 0, kCameraHeight_m);
+  const Eigen::Vector3d centre =
+      face + kHalfThickness_m * Eigen::Vector3d(std::cos(angle_rad), std::sin(angle_rad), 0);
+  return Format("<geom name=\"%s\" type=\"box\" pos=\"%.6f %.6f %.6f\" size=\"%.3f %.3f %.3f\" "
+                "euler=\"0 0 %.9f\" rgba=\"0.7 0.7 0.7 1\" contype=\"0\" conaffinity=\"0\"/>\n",
+                name.c_str(), centre.x(), centre.y(), centre.z(), kHalfThickness_m, half_w,
+                half_h, angle_rad);
+}
+
+render::DepthSensorConfig ModelConfig(DepthModel model, uint64_t seed) {
+  render::DepthSensorConfig c;
+  c.model = model;
+  c.seed = seed;
+  return c;
+}
+
+struct Render {
+  render::TruthImages images;
+  render::Intrinsics K;
+  Eigen::Isometry3d X_WC;
+  std::string gl;
+};
+
+Render RenderScene(DepthModel model, const std::string& targets, uint64_t seed) {
+  render::FrameSourceConfig fc;
+  fc.world = CalibrationWorld(model, targets);
+  fc.sensor = ModelConfig(model, seed);
+  fc.visibility = false;
+  render::FrameSource source(fc);
+  render::SensorFrame frame;
+  sim::TruthFrame truth;
+  Render r;
+  source.Next(&frame, &truth, &r.images, nullptr);
+  r.K = source.intrinsics();
+  r.X_WC = frame.X_WC;
+  r.gl = source.gl_description();
+  return r;
+}
+
+render::SensorInputs Inputs(const Render& r) {
+  render::SensorInputs in;
+  in.ideal_depth_m = &r.images.ideal_depth_m;
+  in.projector_depth_m = r.images.projector_depth_m.empty() ? nullptr : &r.images.projector_depth_m;
+  in.ir_reflectance = r.images.ir_reflectance.empty() ? nullptr : &r.images.ir_reflectance;
+  return in;
+}
+
+void AddReasons(const cv::Mat& reason, std::vector<double>* count) {
+  for (int y = 0; y < reason.rows; ++y) {
+    const uint8_t* w = reason.ptr<uint8_t>(y);
+    for (int x = 0; x < reason.cols; ++x) (*count)[w[x]] += 1;
+  }
+}
+
+ReasonRow Reasons(const std::string& model, const std::string& scene,
+                  const std::vector<double>& count) {
+  ReasonRow row{model, scene, {}};
+  double total = 0;
+  for (double c : count) total += c;
+  for (int i = 0; i < render::kInvalidReasonCount; ++i)
+    row.share[render::InvalidReasonName(static_cast<InvalidReason>(i))] =
+        total > 0 ? count[i] / total : 0.0;
+  return row;
+}
+
+// Median gap between neighbouring distinct values within [lo, hi].
+double LatticeStep(std::vector<float> values, double lo, double hi) {
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  std::vector<double> gaps;
+  for (size_t i = 1; i < values.size(); ++i)
+    if (values[i - 1] >= lo && values[i] <= hi) gaps.push_back(values[i] - values[i - 1]);
+  return gaps.empty() ? 0.0 : Median(gaps);
+}
+
+NoiseRow MeasureWall(DepthModel model, double d, double angle_deg, const SensorCheckOptions& o,
+                     std::vector<ReasonRow>* reasons, std::string* gl) {
+  const double angle = angle_deg * M_PI / 180.0;
+  const Render r = RenderScene(model, Panel("wall", d, angle, 4.0, 3.0), o.seed);
+  *gl = r.gl;
+  render::DepthSensorConfig full = ModelConfig(model, o.seed);
+  render::DepthSensorConfig axial = full;
+  axial.kinect_v1.lateral_noise = false;
+  const render::DepthSensor sensor(full, r.K), axial_only(axial, r.K);
+  const cv::Mat& ideal = r.images.ideal_depth_m;
+  // The wall's normal (towards the camera) in the camera frame.
+  const Eigen::Vector3d n_C =
+      r.X_WC.linear().transpose() * -Eigen::Vector3d(std::cos(angle), std::sin(angle), 0);
+  const int cx = r.K.width / 2, cy = r.K.height / 2;
+  const cv::Rect roi(cx - kRoiHalf_px, cy - kRoiHalf_px, 2 * kRoiHalf_px, 2 * kRoiHalf_px);
+  double z_sum = 0, model_s2 = 0;
+  int n_ideal = 0;
+  for (int y = roi.y; y < roi.y + roi.height; ++y)
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      const double z = ideal.at<float>(y, x);
+      const Eigen::Vector3d ray = Eigen::Vector3d((x - r.K.cx) / r.K.fx, (y - r.K.cy) / r.K.fy, 1).normalized();
+      const double theta = std::acos(std::min(1.0, std::abs(n_C.dot(ray))));
+      const double s = sensor.AxialSigma(z, theta);
+      z_sum += z, model_s2 += s * s, ++n_ideal;
+    }
+  NoiseRow row;
+  row.model = render::DepthModelName(model);
+  row.distance_m = d;
+  row.angle_deg = angle_deg;
+  row.z_mean_m = z_sum / n_ideal;
+  row.sigma_model_m = std::sqrt(model_s2 / n_ideal);
+  row.step_model_m = sensor.QuantisationStep(row.z_mean_m);
+  std::vector<double> count(render::kInvalidReasonCount, 0.0);
+  std::vector<float> values;
+  for (int pass = 0; pass < 2; ++pass) {
+    const render::DepthSensor& s = pass == 0 ? sensor : axial_only;
+    double sum = 0, sum2 = 0;
+    int n = 0, valid = 0;
+    for (int f = 0; f < o.frames; ++f) {
+      cv::Mat depth, why;
+      s.Apply(Inputs(r), f, &depth, &why);
+      if (pass == 0) AddReasons(why, &count);
+      for (int y = roi.y; y < roi.y + roi.height; ++y)
+        for (int x = roi.x; x < roi.x + roi.width; ++x) {
+          const float z = depth.at<float>(y, x);
+          if (z <= 0) continue;
+          const double e = z - ideal.at<float>(y, x);
+          sum += e, sum2 += e * e, ++n, ++valid;
+          if (pass == 0 && angle_deg == 0) values.push_back(z);
+        }
+    }
+    const double sd = n > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / n) / (n - 1))) : 0.0;
+    if (pass == 0) {
+      row.sigma_m = sd;
+      row.valid_share = static_cast<double>(valid) / (o.frames * roi.area());
+    } else {
+      row.sigma_axial_m = sd;
+    }
+  }
+  if (angle_deg == 0) {
+    const double spread = 3.0 * row.sigma_model_m + 2.0 * row.step_model_m + 1e-3;
+    row.step_m = LatticeStep(values, row.z_mean_m - spread, row.z_mean_m + spread);
+  }
+  reasons->push_back(Reasons(row.model, Format("wall %.2f m %g deg", d, angle_deg), count));
+  return row;
+}
+
+ShadowRow MeasureBox(double z_box, double z_wall, const SensorCheckOptions& o,
+                     std::vector<ReasonRow>* reasons, cv::Mat* picture) {
+  const std::string targets =
+      Panel("box", z_box, 0.0, 0.2, 0.3) + Panel("wall", z_wall, 0.0, 5.0, 3.0);
+  const Render r = RenderScene(DepthModel::kKinectV1, targets, o.seed);
+  const render::DepthSensor sensor(ModelConfig(DepthModel::kKinectV1, o.seed), r.K);
+  const cv::Mat& ideal = r.images.ideal_depth_m;
+  const float mid = static_cast<float>(0.5 * (z_box + z_wall));
+  // The box's rows at the centre column; the middle half of them.
+  const int cx = r.K.width / 2;
+  int top = -1, bottom = -1;
+  for (int y = 0; y < ideal.rows; ++y)
+    if (ideal.at<float>(y, cx) > 0 && ideal.at<float>(y, cx) < mid) {
+      if (top < 0) top = y;
+      bottom = y;
+    }
+  CB_CHECK(top >= 0, "sensor-check: the box at " << z_box << " m is not in view");
+  const int y0 = top + (bottom - top) / 4, y1 = bottom - (bottom - top) / 4;
+  ShadowRow row;
+  row.box_m = z_box;
+  row.wall_m = z_wall;
+  row.predicted_px = sensor.ShadowWidthPx(z_box, z_wall);
+  std::vector<double> widths, count(render::kInvalidReasonCount, 0.0);
+  const uint8_t shadow = static_cast<uint8_t>(InvalidReason::kShadow);
+  for (int f = 0; f < o.frames; ++f) {
+    cv::Mat depth, why;
+    sensor.Apply(Inputs(r), f, &depth, &why);
+    AddReasons(why, &count);
+    if (f == 0 && picture) *picture = render::ReasonImage(why);
+    for (int y = y0; y <= y1; ++y) {
+      const float* z = ideal.ptr<float>(y);
+      const uint8_t* w = why.ptr<uint8_t>(y);
+      int left = 0, right = ideal.cols - 1;
+      while (left < ideal.cols && !(z[left] > 0 && z[left] < mid)) ++left;
+      while (right >= 0 && !(z[right] > 0 && z[right] < mid)) --right;
+      int k = 0;
+      while (left - 1 - k >= 0 && w[left - 1 - k] == shadow) ++k;
+      widths.push_back(k);
+      for (int x = right + 1; x < ideal.cols; ++x)
+        if (w[x] == shadow) row.other_side_clear = false;
+    }
+  }
+  row.width_px = Median(widths);
+  reasons->push_back(Reasons("kinect_v1", Format("box %.1f m, wall %.1f m", z_box, z_wall), count));
+  return row;
+}
+
+}  // namespace
+
+SensorCheckResult RunSensorCheck(const SensorCheckOptions& o) {
+  CB_CHECK(o.frames >= 2, "sensor-check: frames must be >= 2");
+  SensorCheckResult r;
+  for (DepthModel model : o.models) {
+    const double max_m = model == DepthModel::kKinectV2 ? render::KinectV2Config().range.max_m
+                                                        : render::KinectV1Config().range.max_m;
+    // Walls inside the range (a wall at the limit itself would straddle it).
+    for (double d : o.wall_distances_m)
+      if (d < max_m) r.noise.push_back(MeasureWall(model, d, 0.0, o, &r.reasons, &r.gl_renderer));
+    for (double angle : {30.0, 60.0})
+      for (double d : o.turned_distances_m)
+        if (d < max_m) r.noise.push_back(MeasureWall(model, d, angle, o, &r.reasons, &r.gl_renderer));
+  }
+  if (std::find(o.models.begin(), o.models.end(), DepthModel::kKinectV1) != o.models.end())
+    for (const auto& [z_box, z_wall] : o.boxes_m)
+      r.shadow.push_back(MeasureBox(z_box, z_wall, o, &r.reasons,
+                                    r.box_reasons.empty() ? &r.box_reasons : nullptr));
+  return r;
+}
+
+std::string SensorCheckTable(const SensorCheckResult& r) {
+  std::ostringstream o;
+  o << "Depth noise on a flat wall (central 64 x 64 px; sigma of measured - ideal depth):\n";
+  o << Format("%-10s %6s %5s %7s %10s %10s %10s %7s %10s %10s %6s\n", "model", "dist_m", "deg",
+              "z_m", "sigma_mm", "axial_mm", "model_mm", "ratio", "step_mm", "model_mm", "valid");
+  for (const NoiseRow& n : r.noise)
+    o << Format("%-10s %6.2f %5.0f %7.3f %10.2f %10.2f %10.2f %7.3f %10s %10s %6.3f\n",
+                n.model.c_str(), n.distance_m, n.angle_deg, n.z_mean_m, 1e3 * n.sigma_m,
+                1e3 * n.sigma_axial_m, 1e3 * n.sigma_model_m,
+                n.sigma_model_m > 0 ? n.sigma_axial_m / n.sigma_model_m : 0.0,
+                n.angle_deg == 0 ? Format("%.2f", 1e3 * n.step_m).c_str() : "-",
+                n.angle_deg == 0 ? Format("%.2f", 1e3 * n.step_model_m).c_str() : "-",
+                n.valid_share);
+  o << "(sigma: every effect on; axial: lateral noise off, against the model's axial formula; "
+       "ratio = axial / model)\n";
+  if (!r.shadow.empty()) {
+    o << "\nProjector shadow left of a box before a wall (Kinect v1, baseline 7.5 cm):\n";
+    o << Format("%6s %7s %12s %13s %8s %18s\n", "box_m", "wall_m", "measured_px", "predicted_px",
+                "diff_px", "right_side_clear");
+    for (const ShadowRow& s : r.shadow)
+      o << Format("%6.2f %7.2f %12.1f %13.2f %8.2f %18s\n", s.box_m, s.wall_m, s.width_px,
+                  s.predicted_px, s.width_px - s.predicted_px, s.other_side_clear ? "yes" : "NO");
+  }
+  o << "\nInvalid pixels per reason (share of the image, all frames):\n";
+  o << Format("%-10s %-24s", "model", "scene");
+  for (int i = 1; i < render::kInvalidReasonCount; ++i)
+    o << Format(" %9.9s", render::InvalidReasonName(static_cast<InvalidReason>(i)));
+  o << "\n";
+  for (const ReasonRow& row : r.reasons) {
+    o << Format("%-10s %-24s", row.model.c_str(), row.scene.c_str());
+    for (int i = 1; i < render::kInvalidReasonCount; ++i)
+      o << Format(" %9.4f", row.share.at(render::InvalidReasonName(static_cast<InvalidReason>(i))));
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string NoiseCsv(const SensorCheckResult& r) {
+  std::ostringstream o;
+  o << "model,distance_m,angle_deg,z_mean_m,sigma_m,sigma_axial_m,sigma_model_m,step_m,"
+       "step_model_m,valid_share\n";
+  for (const NoiseRow& n : r.noise)
+    o << Format("%s,%.3f,%.1f,%.6f,%.7f,%.7f,%.7f,%.7f,%.7f,%.5f\n", n.model.c_str(), n.distance_m,
+                n.angle_deg, n.z_mean_m, n.sigma_m, n.sigma_axial_m, n.sigma_model_m, n.step_m,
+                n.step_model_m, n.valid_share);
+  return o.str();
+}
+
+std::string ShadowCsv(const SensorCheckResult& r) {
+  std::ostringstream o;
+  o << "box_m,wall_m,width_px,predicted_px,right_side_clear\n";
+  for (const ShadowRow& s : r.shadow)
+    o << Format("%.3f,%.3f,%.1f,%.3f,%d\n", s.box_m, s.wall_m, s.width_px, s.predicted_px,
+                s.other_side_clear ? 1 : 0);
+  return o.str();
+}
+
+std::string ReasonsCsv(const SensorCheckResult& r) {
+  std::ostringstream o;
+  o << "model,scene";
+  for (int i = 0; i < render::kInvalidReasonCount; ++i)
+    o << "," << render::InvalidReasonName(static_cast<InvalidReason>(i));
+  o << "\n";
+  for (const ReasonRow& row : r.reasons) {
+    o << row.model << "," << row.scene;
+    for (int i = 0; i < render::kInvalidReasonCount; ++i)
+      o << Format(",%.6f", row.share.at(render::InvalidReasonName(static_cast<InvalidReason>(i))));
+    o << "\n";
+  }
+  return o.str();
+}
+
+namespace {
+
+// A chart panel: data coordinates mapped into a pixel rectangle, with axes, ticks and labels.
+struct Chart {
+  cv::Mat* img;
+  cv::Rect area;
+  double x0, x1, y0, y1;
+  cv::Point P(double x, double y) const {
+    return {area.x + static_cast<int>(std::lround((x - x0) / (x1 - x0) * area.width)),
+            area.y + area.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * area.height))};
+  }
+  void Axes(const std::string& title, const std::string& xlabel, const std::string& ylabel,
+            double xtick, double ytick) const {
+    const cv::Scalar grid(225, 225, 225), ink(40, 40, 40);
+    for (double x = x0; x <= x1 + 1e-9; x += xtick) {
+      cv::line(*img, P(x, y0), P(x, y1), grid, 1);
+      cv::putText(*img, Format("%g", x), P(x, y0) + cv::Point(-8, 18), cv::FONT_HERSHEY_SIMPLEX,
+                  0.4, ink, 1, cv::LINE_AA);
+    }
+    for (double y = y0; y <= y1 + 1e-9; y += ytick) {
+      cv::line(*img, P(x0, y), P(x1, y), grid, 1);
+      cv::putText(*img, Format("%g", y), P(x0, y) + cv::Point(-34, 4), cv::FONT_HERSHEY_SIMPLEX,
+                  0.4, ink, 1, cv::LINE_AA);
+    }
+    cv::rectangle(*img, area, ink, 1);
+    cv::putText(*img, title, {area.x, area.y - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.5, ink, 1,
+                cv::LINE_AA);
+    cv::putText(*img, xlabel, {area.x + area.width / 2 - 40, area.y + area.height + 36},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+    cv::putText(*img, ylabel, {area.x - 40, area.y - 26}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1,
+                cv::LINE_AA);
+  }
+  template <typename F>
+  void Curve(F f, const cv::Scalar& colour) const {
+    cv::Point prev = P(x0, f(x0));
+    for (int i = 1; i <= 200; ++i) {
+      const double x = x0 + (x1 - x0) * i / 200.0;
+      const double y = std::clamp(f(x), y0, y1);
+      const cv::Point p = P(x, y);
+      cv::line(*img, prev, p, colour, 2, cv::LINE_AA);
+      prev = p;
+    }
+  }
+  void Dot(double x, double y, const cv::Scalar& colour, bool filled) const {
+    if (y < y0 || y > y1) return;
+    cv::circle(*img, P(x, y), 5, colour, filled ? cv::FILLED : 2, cv::LINE_AA);
+  }
+};
+
+}  // namespace
+
+cv::Mat SensorCheckPlot(const SensorCheckResult& r) {
+  cv::Mat img(500, 1000, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Scalar v1(200, 90, 20), v2(20, 120, 230), ink(40, 40, 40);  // BGR: blue, orange
+  render::DepthSensorConfig c1, c2;
+  c2.model = DepthModel::kKinectV2;
+  const render::Intrinsics K1 = render::Intrinsics::FromFovy(45.6, 640, 480);
+  const render::Intrinsics K2 = render::Intrinsics::FromFovy(60.22, 512, 424);
+  const render::DepthSensor s1(c1, K1), s2(c2, K2);
+  const Chart sigma{&img, {70, 60, 400, 320}, 0, 5, 0, 60};
+  sigma.Axes("axial noise, straight-on wall", "distance (m)", "sigma_z (mm)", 1, 10);
+  sigma.Curve([&](double z) { return 1e3 * s1.AxialSigma(z); }, v1);
+  sigma.Curve([&](double z) { return 1e3 * s2.AxialSigma(z); }, v2);
+  const Chart step{&img, {560, 60, 400, 320}, 0, 5, 0, 80};
+  step.Axes("output depth step", "distance (m)", "step (mm)", 1, 10);
+  step.Curve([&](double z) { return 1e3 * s1.QuantisationStep(z); }, v1);
+  step.Curve([&](double z) { return 1e3 * s2.QuantisationStep(z); }, v2);
+  for (const NoiseRow& n : r.noise) {
+    if (n.angle_deg != 0 || n.valid_share == 0) continue;
+    const cv::Scalar& col = n.model == "kinect_v2" ? v2 : v1;
+    sigma.Dot(n.z_mean_m, 1e3 * n.sigma_m, col, false);
+    step.Dot(n.z_mean_m, 1e3 * n.step_m, col, false);
+  }
+  const int ly = 445;
+  cv::line(img, {70, ly}, {100, ly}, v1, 2, cv::LINE_AA);
+  cv::putText(img, "Kinect v1 model (Nguyen 2012; 1/8 px disparity)", {108, ly + 5},
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+  cv::line(img, {500, ly}, {530, ly}, v2, 2, cv::LINE_AA);
+  cv::putText(img, "Kinect v2 model (Fankhauser 2015; 1 mm)", {538, ly + 5},
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+  cv::circle(img, {85, ly + 25}, 5, ink, 2, cv::LINE_AA);
+  cv::putText(img, "measured on rendered walls (every effect on)", {108, ly + 30},
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+  return img;
+}
+
+void WriteSensorCheck(const SensorCheckResult& r, const fs::path& out_dir, bool force) {
+  StagedDir staged(out_dir, force);
+  const fs::path& p = staged.path();
+  WriteFileAtomic(p / "sensor_noise.csv", NoiseCsv(r));
+  WriteFileAtomic(p / "sensor_shadow.csv", ShadowCsv(r));
+  WriteFileAtomic(p / "sensor_reasons.csv", ReasonsCsv(r));
+  WriteFileAtomic(p / "sensor_check.txt", SensorCheckTable(r));
+  WritePng(p / "sensor_check.png", SensorCheckPlot(r));
+  if (!r.box_reasons.empty()) WritePng(p / "box_reasons.png", r.box_reasons);
+  staged.Commit();
+}
+
+}  // namespace crowdbench::apps

@@ -1,0 +1,79 @@
+#pragma once
+// `crowdbench sensor-check`: the sensor models measured on rendered calibration scenes against
+// their own formulas — a flat wall straight on and turned by 30° and 60°, a box in front of a
+// wall — as a table, CSV files and a plot. Definitions: docs/sensor.md.
+//
+// Each scene is rendered once (it does not move); the sensor model is applied to that render
+// `frames` times with different frame indices, as a still scene would be seen frame after frame.
+
+#include <filesystem>
+#include <map>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "render/depth_sensor.h"
+
+namespace crowdbench::apps {
+
+struct SensorCheckOptions {
+  std::vector<render::DepthModel> models{render::DepthModel::kKinectV1,
+                                         render::DepthModel::kKinectV2};
+  std::vector<double> wall_distances_m{0.55, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0};
+  std::vector<double> turned_distances_m{1.0, 2.0, 3.0};  ///< walls turned by 30° and 60°
+  std::vector<std::pair<double, double>> boxes_m{{1.0, 2.0}, {1.0, 3.0}, {1.5, 4.0}, {2.0, 5.0}};
+  int frames = 20;
+  uint64_t seed = 1;
+};
+
+/// A wall: measured spread of (measured − ideal) depth over the central 64 × 64 px and frames.
+struct NoiseRow {
+  std::string model;
+  double distance_m = 0;   ///< wall centre, along the optical axis
+  double angle_deg = 0;    ///< incidence at the image centre
+  double z_mean_m = 0;     ///< mean ideal depth of the region
+  double sigma_m = 0;      ///< measured, every effect of the model on
+  double sigma_axial_m = 0;   ///< measured with lateral noise off
+  double sigma_model_m = 0;   ///< the axial formula, RMS over the region's pixels
+  double step_m = 0;       ///< measured output step (straight-on walls; 0 otherwise)
+  double step_model_m = 0; ///< the lattice's step at z_mean
+  double valid_share = 0;  ///< of the region's pixels
+};
+
+/// A box before a wall: the projector shadow band left of the box.
+struct ShadowRow {
+  double box_m = 0, wall_m = 0;
+  double width_px = 0;            ///< measured, median over the box's middle rows
+  double predicted_px = 0;        ///< b f (1/z_box − 1/z_wall)
+  bool other_side_clear = true;   ///< no shadow pixel right of the box
+};
+
+struct ReasonRow {
+  std::string model, scene;
+  std::map<std::string, double> share;  ///< per InvalidReasonName, of all pixels
+};
+
+struct SensorCheckResult {
+  std::vector<NoiseRow> noise;
+  std::vector<ShadowRow> shadow;
+  std::vector<ReasonRow> reasons;
+  cv::Mat box_reasons;  ///< reason picture of the first box scene (v1), for people
+  std::string gl_renderer;
+};
+
+/// @throws Error when a scene cannot be rendered.
+SensorCheckResult RunSensorCheck(const SensorCheckOptions& options);
+
+std::string SensorCheckTable(const SensorCheckResult& r);
+std::string NoiseCsv(const SensorCheckResult& r);
+std::string ShadowCsv(const SensorCheckResult& r);
+std::string ReasonsCsv(const SensorCheckResult& r);
+/// σ_z and the quantisation step against distance, measured (points) and modelled (curves).
+cv::Mat SensorCheckPlot(const SensorCheckResult& r);
+
+/// Writes sensor_noise.csv, sensor_shadow.csv, sensor_reasons.csv, sensor_check.png and
+/// box_reasons.png into `out_dir` (staged: a failure leaves an existing folder as it was).
+void WriteSensorCheck(const SensorCheckResult& r, const std::filesystem::path& out_dir,
+                      bool force);
+
+}  // namespace crowdbench::apps

@@ -1,0 +1,119 @@
+// The sensor models on real renders: the calibration scenes of `crowdbench sensor-check` against
+// the published formulas, the projector shadow against geometry, and the full frame path.
+#include <gtest/gtest.h>
+
+#include "apps/runner.h"
+#include "apps/scenario.h"
+#include "apps/sensor_check.h"
+#include "render/frame_source.h"
+
+namespace crowdbench::apps {
+namespace {
+
+class SensorCheckTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    SensorCheckOptions o;
+    o.wall_distances_m = {1.0, 2.0, 3.0, 4.0};
+    o.turned_distances_m = {2.0};
+    o.boxes_m = {{1.0, 3.0}, {1.5, 4.0}};
+    o.frames = 6;
+    result_ = new SensorCheckResult(RunSensorCheck(o));
+  }
+  static void TearDownTestSuite() { delete result_; }
+  static SensorCheckResult* result_;
+};
+SensorCheckResult* SensorCheckTest::result_ = nullptr;
+
+// The bound: σ_z on a straight-on wall at 1–4 m within 15 % of the formula in use, with
+// every effect of the model on; the output on the model's lattice.
+TEST_F(SensorCheckTest, StraightOnWallNoiseAndStepMatchTheFormulas) {
+  int rows = 0;
+  for (const NoiseRow& n : result_->noise) {
+    if (n.angle_deg != 0) continue;
+    ++rows;
+    EXPECT_NEAR(n.sigma_m, n.sigma_model_m, 0.15 * n.sigma_model_m) << n.model << " " << n.distance_m;
+    EXPECT_NEAR(n.step_m, n.step_model_m, 0.05 * n.step_model_m) << n.model << " " << n.distance_m;
+    EXPECT_NEAR(n.z_mean_m, n.distance_m, 2e-3);
+    EXPECT_EQ(n.valid_share, 1.0);
+  }
+  EXPECT_EQ(rows, 8);  // v1 and v2 at 1, 2, 3, 4 m
+}
+
+// Turned by 60°: the angle term (Nguyen's θ > 60° band, Fankhauser's θ term) in the formula;
+// lateral noise adds on top for v1, as on a real sensor.
+TEST_F(SensorCheckTest, TurnedWallsFollowTheAngleTerms) {
+  int rows = 0;
+  for (const NoiseRow& n : result_->noise) {
+    if (n.angle_deg == 0) continue;
+    ++rows;
+    EXPECT_NEAR(n.sigma_axial_m, n.sigma_model_m, 0.15 * n.sigma_model_m)
+        << n.model << " " << n.angle_deg;
+    if (n.model == "kinect_v1" && n.angle_deg == 60) {
+      EXPECT_GT(n.sigma_m, 1.1 * n.sigma_axial_m);
+    }
+  }
+  EXPECT_EQ(rows, 4);
+}
+
+TEST_F(SensorCheckTest, ShadowBandLiesAwayFromTheProjectorWithinAPixelOfGeometry) {
+  ASSERT_EQ(result_->shadow.size(), 2u);
+  for (const ShadowRow& s : result_->shadow) {
+    EXPECT_TRUE(s.other_side_clear) << s.box_m;
+    EXPECT_NEAR(s.width_px, s.predicted_px, 1.0) << s.box_m << " before " << s.wall_m;
+  }
+  EXPECT_NEAR(result_->shadow[0].predicted_px, 0.075 * 570.94 * (1.0 - 1.0 / 3.0), 0.05);
+  EXPECT_FALSE(result_->box_reasons.empty());
+}
+
+// Every effect off: the frame's depth is the ideal render bit for bit and the colour untouched.
+TEST(SensorFramePathTest, EverythingOffIsTheIdealRenderAndSeedsRepeat) {
+  Scenario s = DefaultScenario();
+  auto frame_of = [&](const render::DepthSensorConfig& sensor, render::SensorFrame* f,
+                      render::TruthImages* images) {
+    render::FrameSourceConfig fc;
+    fc.world = s.world;
+    fc.sensor = sensor;
+    fc.visibility = false;
+    render::FrameSource source(fc);
+    sim::TruthFrame truth;
+    source.Next(f, &truth, images, nullptr);
+    source.Next(f, &truth, images, nullptr);  // frame 1
+  };
+  render::DepthSensorConfig ideal;
+  ideal.model = render::DepthModel::kIdeal;
+  render::SensorFrame a, b, c, d;
+  render::TruthImages ia, ib, ic, id;
+  frame_of(ideal, &a, &ia);
+  frame_of(render::DepthSensorConfig::AllOff(render::DepthModel::kKinectV1), &b, &ib);
+  EXPECT_EQ(cv::norm(b.depth_m, ib.ideal_depth_m, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.bgr, b.bgr, cv::NORM_INF), 0.0);
+  frame_of(s.sensor, &c, &ic);
+  frame_of(s.sensor, &d, &id);
+  EXPECT_EQ(cv::norm(c.depth_m, d.depth_m, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(c.bgr, d.bgr, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(c.invalid, d.invalid, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(c.depth_m, b.depth_m, cv::NORM_INF), 0.0);
+  render::DepthSensorConfig other = s.sensor;
+  other.seed ^= 1;
+  frame_of(other, &d, &id);
+  EXPECT_GT(cv::norm(c.depth_m, d.depth_m, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(c.bgr, d.bgr, cv::NORM_INF), 0.0);
+}
+
+// The default scenario reports a share for every reason, and a real scene has the geometric
+// ones: shadows beside people, edges round them, the pillar's sides seen edge-on.
+TEST(SensorFramePathTest, DefaultScenarioReportsEachReason) {
+  RunOptions o;
+  o.frames = 3;
+  const RunResult r = RunScenario(DefaultScenario(), o);
+  ASSERT_EQ(r.invalid_fraction.size(), 7u);
+  EXPECT_GT(r.invalid_fraction.at("shadow"), 0.001);
+  EXPECT_GT(r.invalid_fraction.at("edge"), 0.005);
+  EXPECT_GT(r.invalid_fraction.at("grazing"), 1e-5);  // pillar sides
+  EXPECT_GT(r.invalid_fraction.at("too_far"), 0.05);
+  EXPECT_EQ(r.invalid_fraction.at("dropout"), 0.0);  // off by default
+}
+
+}  // namespace
+}  // namespace crowdbench::apps
