@@ -302,6 +302,17 @@ std::string SummaryTable(const RunResult& run) {
                 ratio(u.f1).c_str(), u.mean_error_m, u.p95_error_m);
   }
   if (run.methods.empty()) o << "(no perception methods)\n";
+  // Why depth is missing, largest share first (docs/sensor.md).
+  std::vector<std::pair<double, std::string>> reasons;
+  for (const auto& [name, share] : run.invalid_fraction)
+    if (share > 0) reasons.push_back({share, name});
+  std::sort(reasons.rbegin(), reasons.rend());
+  if (!reasons.empty()) {
+    o << "invalid depth:";
+    for (size_t i = 0; i < reasons.size(); ++i)
+      o << (i ? ", " : " ") << reasons[i].second << Format(" %.2f%%", 100 * reasons[i].first);
+    o << " of all pixels\n";
+  }
   o << Format("match radius %.2f m; an agent counts when >= %.0f%% visible and >= %d px%s\n",
               s.scoring.match_radius_m, 100 * s.scoring.min_visibility, s.scoring.min_visible_px,
               s.scoring.require_valid_depth ? " with valid depth" : "");

@@ -82,6 +82,26 @@ TEST(CliTest, ExistingOutputFolderIsKeptWithoutForce) {
   fs::remove_all(dir);
 }
 
+TEST(CliTest, SensorCheckWritesItsTablesAndKeepsAnExistingFolder) {
+  const fs::path dir = fs::temp_directory_path() / "crowdbench_cli_sensor_check";
+  fs::remove_all(dir);
+  Result r = Crowdbench("sensor-check --model kinect_v2 --frames 2 --out " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("Depth noise on a flat wall"), std::string::npos) << r.out;
+  for (const char* f : {"sensor_noise.csv", "sensor_reasons.csv", "sensor_check.png"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  const std::string csv = crowdbench::ReadFile(dir / "sensor_noise.csv");
+  EXPECT_NE(csv.find("kinect_v2,1.000,0.0,"), std::string::npos) << csv;
+  r = Crowdbench("sensor-check --model kinect_v2 --frames 2 --out " + dir.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("already exists"), std::string::npos) << r.out;
+  EXPECT_EQ(crowdbench::ReadFile(dir / "sensor_noise.csv"), csv);
+  r = Crowdbench("sensor-check --model kinect_v3");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  fs::remove_all(dir);
+}
+
 TEST(CliTest, NoEglDisplayIsOneLineAndWritesNothing) {
   const fs::path dir = fs::temp_directory_path() / "crowdbench_cli_no_egl";
   fs::remove_all(dir);

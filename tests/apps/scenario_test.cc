@@ -489,6 +489,34 @@ TEST(ScenarioTest, SeedOverrideThroughEmitter) {
 namespace crowdbench::apps {
 namespace {
 
+TEST(ScenarioTest, SensorModelsEffectsAndSeed) {
+  const Scenario v2 = ParseScenario("sensor: {model: kinect_v2}\n", kSource);
+  EXPECT_EQ(v2.sensor.model, render::DepthModel::kKinectV2);
+  EXPECT_EQ(v2.world.camera.width_px, 512);
+  EXPECT_EQ(v2.world.camera.height_px, 424);
+  EXPECT_NEAR(render::Intrinsics::FromFovy(v2.world.camera.fovy_deg, 512, 424).fx, 365.5, 1e-9);
+  // Given sizes win over the model's defaults; f_px sets the field of view.
+  const Scenario f = ParseScenario("sensor: {model: kinect_v2, height_px: 400, f_px: 400}\n", kSource);
+  EXPECT_NEAR(render::Intrinsics::FromFovy(f.world.camera.fovy_deg, 512, 400).fy, 400.0, 1e-9);
+  const Scenario e = ParseScenario(
+      "sensor:\n  kinect_v1:\n    projector_shadow: false\n    edge: {radius_px: 2}\n"
+      "    dropout: {enabled: true, probability: 0.01}\n  color: {motion_blur: true, exposure_s: 0.05}\n",
+      kSource);
+  EXPECT_FALSE(e.sensor.kinect_v1.projector_shadow);
+  EXPECT_EQ(e.sensor.kinect_v1.edge.radius_px, 2);
+  EXPECT_TRUE(e.sensor.kinect_v1.edge.enabled);
+  EXPECT_TRUE(e.sensor.kinect_v1.dropout.enabled);
+  EXPECT_EQ(e.sensor.kinect_v1.dropout.probability, 0.01);
+  EXPECT_TRUE(e.sensor.color.motion_blur);
+  EXPECT_EQ(e.sensor.color.exposure_s, 0.05);
+  // sensor.seed pins the noise whatever the scenario seed.
+  const Scenario a = ParseScenario("seed: 1\nsensor: {seed: 9}\n", kSource);
+  const Scenario b = ParseScenario("seed: 2\nsensor: {seed: 9}\n", kSource);
+  const Scenario c = ParseScenario("seed: 2\n", kSource);
+  EXPECT_EQ(a.sensor.seed, b.sensor.seed);
+  EXPECT_NE(b.sensor.seed, c.sensor.seed);
+}
+
 TEST(ScenarioTest, SensorMustStandInsideTheHall) {
   EXPECT_EQ(ErrorOf("sensor: {position_m: [-5, 0]}\n"),
             "t.yaml:1:22: sensor.position_m: [-5, 0] lies outside the hall [-2, -8] to [18, 8]");
