@@ -29,4 +29,9 @@ void ParallelRows(int rows, Fn&& fn) {
   for (auto& th : pool) th.join();
 }
 
+/// For ParallelRows over an image whose cost per row varies (sky above, people below): the
+/// image row of slot v in [0, rows), so that each contiguous slice takes rows from both halves
+/// (v = 0, 1, 2, 3 … → rows 0, h/2, 1, h/2 + 1 …).
+inline int InterleavedRow(int v, int rows) { return v / 2 + (v % 2) * ((rows + 1) / 2); }
+
 }  // namespace crowdbench

@@ -38,6 +38,17 @@ double NormalQuantile(double p) {
 
 // Standard normal quantiles at (i + 0.5) / 256: coarse draws for the integer pixel offsets of
 // the lateral noise and for 8-bit colour noise (1 KiB, stays in L1).
+// Standard normal quantiles at (i + 0.5) / 4096: the axial draws (16 KiB, stays in L1; tails to
+// ±3.5σ).
+const float* NormalTable12() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(4096);
+    for (int i = 0; i < 4096; ++i) t[i] = static_cast<float>(NormalQuantile((i + 0.5) / 4096.0));
+    return t;
+  }();
+  return table.data();
+}
+
 const float* CoarseNormalTable() {
   static const std::vector<float> table = [] {
     std::vector<float> t(256);
@@ -58,7 +69,8 @@ inline int RoundOffset(float x) { return static_cast<int>(x + 64.5f) - 64; }
 
 inline float Unit16(uint64_t bits) { return ((bits & 0xFFFF) + 0.5f) * (1.0f / 65536.0f); }
 
-// Local minimum and maximum of the ideal depth over a (2r+1)² window: the depth-edge test.
+// Local minimum and maximum of the ideal depth over a (2r+1)² window, borders replicated: the
+// depth-edge test.
 void LocalMinMax(const cv::Mat& z, int radius, cv::Mat* zmin, cv::Mat* zmax) {
   const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, {2 * radius + 1, 2 * radius + 1});
   cv::erode(z, *zmin, k, {-1, -1}, 1, cv::BORDER_REPLICATE);
@@ -70,6 +82,8 @@ void LocalMinMax(const cv::Mat& z, int radius, cv::Mat* zmin, cv::Mat* zmax) {
 // pixel, ∂P/∂u × ∂P/∂v ∝ n = (−fx gx, −fy gy, z + x̂ fx gx + ŷ fy gy) and n · (x̂, ŷ, 1) = z, so
 // cos²θ = z² / (|n|² (1 + x̂² + ŷ²)): one division, no root. The gradient is taken one-sided
 // towards the smoother neighbour, so a pixel beside a silhouette sees its own surface.
+}  // namespace
+
 struct Incidence {
   static constexpr int kTable = 4096;
   std::vector<float> x_hat;         // per column
@@ -88,27 +102,31 @@ struct Incidence {
   }
   static int Index(float cos2) { return std::min(kTable - 1, static_cast<int>(cos2 * kTable)); }
   float Theta(float cos2) const { return theta[Index(cos2)]; }
-  /// cos²θ for a whole row into out[0, w), written branch-free so that it vectorises.
-  void Cos2Row(const float* up, const float* row, const float* down, int w, float yh,
-               float* out) const {
-    const float* xh = x_hat.data();
-    const float ry = 1.0f + yh * yh;
-    for (int c = 0; c < w; ++c) {
-      const float z0 = row[c];
-      const float l = c > 0 ? row[c - 1] : 0.0f, rt = c + 1 < w ? row[c + 1] : 0.0f;
-      const float u = up ? up[c] : 0.0f, d = down ? down[c] : 0.0f;
+  /// cos²θ for a whole row into out[0, w). `up` and `down` are the rows above and below (a row
+  /// of zeros at the image border: "nothing there"). Branch-free, so that the loop vectorises.
+  void Cos2Row(const float* __restrict up, const float* __restrict row,
+               const float* __restrict down, int w, float yh, float* __restrict out) const {
+    const float* __restrict xh = x_hat.data();
+    const float ry = 1.0f + yh * yh, fxl = fx, fyl = fy;
+    auto one = [&](int c, float l, float rt) {
+      const float z0 = row[c], u = up[c], d = down[c];
       const float dl = l > 0 ? z0 - l : 1e9f, dr = rt > 0 ? rt - z0 : 1e9f;
       const float du = u > 0 ? z0 - u : 1e9f, dd = d > 0 ? d - z0 : 1e9f;
       float gx = std::abs(dl) < std::abs(dr) ? dl : dr;
       float gy = std::abs(du) < std::abs(dd) ? du : dd;
       gx = gx > 1e8f ? 0.0f : gx;
       gy = gy > 1e8f ? 0.0f : gy;
-      const float a = fx * gx, b = fy * gy, t = z0 + xh[c] * a + yh * b;
+      const float a = fxl * gx, b = fyl * gy, t = z0 + xh[c] * a + yh * b;
       const float den = (a * a + b * b + t * t) * (ry + xh[c] * xh[c]);
-      out[c] = den > 0 ? std::min(1.0f, z0 * z0 / den) : 1.0f;
-    }
+      return std::min(1.0f, z0 * z0 / std::max(den, 1e-30f));  // z0 = 0: invalid anyway
+    };
+    out[0] = one(0, 0.0f, w > 1 ? row[1] : 0.0f);
+    for (int c = 1; c + 1 < w; ++c) out[c] = one(c, row[c - 1], row[c + 1]);
+    if (w > 1) out[w - 1] = one(w - 1, row[w - 2], 0.0f);
   }
 };
+
+namespace {
 
 // Whether a pixel showing reflectance `refl` at 1/z = inv_z returns too little IR: a ramp from
 // always (return ≤ m) to never (return ≥ 2m). `u` uniform in (0, 1).
@@ -208,8 +226,10 @@ const float* NormalQuantileTable() {
   return table.data();
 }
 
+DepthSensor::~DepthSensor() = default;
+
 DepthSensor::DepthSensor(const DepthSensorConfig& config, const Intrinsics& intrinsics)
-    : config_(config), intrinsics_(intrinsics) {
+    : config_(config), intrinsics_(intrinsics), incidence_(std::make_unique<Incidence>(intrinsics)) {
   const KinectV1Config& k1 = config_.kinect_v1;
   const KinectV2Config& k2 = config_.kinect_v2;
   CheckRange(k1.range, "kinect_v1");
@@ -228,18 +248,18 @@ DepthSensor::DepthSensor(const DepthSensorConfig& config, const Intrinsics& intr
   CB_CHECK(config_.color.exposure_s >= 0 && config_.color.blur_taps >= 2,
            "sensor.color: exposure_s >= 0 and blur_taps >= 2 required");
   if (config_.model == DepthModel::kKinectV1) {
-    // Tables for the per-pixel loop: the axial σ below 60° by millimetre of depth (reduced by
-    // the quantisation's variance when so configured) and the depth of each disparity count.
-    const double bf = k1.baseline_m * intrinsics_.fx;
-    for (int mm = 0; mm <= 20000; ++mm) {
-      const double z = 1e-3 * mm, sz = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
-      const double q = k1.disparity_step_px * z * z / bf;
-      const bool reduce = k1.quantisation && k1.noise_includes_quantisation;
-      sigma_by_mm_.push_back(static_cast<float>(reduce ? std::sqrt(std::max(0.0, sz * sz - q * q / 12)) : sz));
+    // Tables for the per-pixel loop, indexed by disparity in whole steps n (d = n · step): the
+    // axial σ in disparity below 60° (reduced by the lattice's variance when so configured) and
+    // the depth b f / (n · step).
+    const double bf = k1.baseline_m * intrinsics_.fx, step = k1.disparity_step_px;
+    const bool reduce = k1.quantisation && k1.noise_includes_quantisation;
+    for (int n = 0; n < 8192; ++n) {
+      const double d = n * step, z = n > 0 ? bf / d : 1e9;
+      const double sz = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4), sd = sz * d * d / bf;
+      sigma_d_by_step_.push_back(static_cast<float>(
+          reduce ? std::sqrt(std::max(0.0, sd * sd - step * step / 12)) : sd));
+      depth_of_steps_.push_back(n > 0 ? static_cast<float>(bf / d) : std::numeric_limits<float>::infinity());
     }
-    const float bf_over_step = static_cast<float>(bf / k1.disparity_step_px);
-    depth_of_steps_.push_back(std::numeric_limits<float>::infinity());
-    for (int n = 1; n < 4096; ++n) depth_of_steps_.push_back(bf_over_step / static_cast<float>(n));
   }
   if (config_.color.enabled) {
     // ICL-NUIM (Handa et al. 2014): I' = I + √I σ_s N + σ_c N; the two Gaussians add to one of
@@ -352,56 +372,70 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
   const float zmin = k.range.enabled ? static_cast<float>(k.range.min_m) : 0.0f;
   const float zmax = k.range.enabled ? static_cast<float>(k.range.max_m) : 1e30f;
   const float bf = static_cast<float>(k.baseline_m * intrinsics_.fx);
+  const float inv_bf = 1.0f / bf;
   const float step = static_cast<float>(k.disparity_step_px);
-  const float inv_step = 1.0f / step, bf_over_step = bf / step;
+  const float inv_step = 1.0f / step;
   const float jump = static_cast<float>(k.edge.jump_ratio);
   const float sin2_limit = static_cast<float>(std::pow(std::sin(k.grazing.limit_deg * M_PI / 180.0), 2));
   const float min_return = static_cast<float>(k.dark_material.min_return);
-  const float dropout = k.dropout.enabled ? static_cast<float>(k.dropout.probability) : -1.0f;
-  const bool need_angle = k.grazing.enabled || k.axial_noise || k.lateral_noise;
   const bool reduce = k.quantisation && k.noise_includes_quantisation;
-  const Incidence geo(intrinsics_);
-  const float* sigma_by_mm = sigma_by_mm_.data();
-  const int sigma_last = static_cast<int>(sigma_by_mm_.size()) - 1;
+  const bool need_angle = k.grazing.enabled || k.axial_noise || k.lateral_noise;
+  const bool dark = k.dark_material.enabled && in.ir_reflectance;
+  const Incidence& geo = *incidence_;
+  const float* sigma_d = sigma_d_by_step_.data();
+  const int sigma_d_size = static_cast<int>(sigma_d_by_step_.size());
   const float* depth_of_steps = depth_of_steps_.data();
   const int depth_of_steps_size = static_cast<int>(depth_of_steps_.size());
-  cv::Mat local_min, local_max;
-  if (k.edge.enabled) LocalMinMax(ideal, k.edge.radius_px, &local_min, &local_max);
-  const float* q16 = NormalQuantileTable();
+  if (k.edge.enabled) LocalMinMax(ideal, k.edge.radius_px, &local_min_, &local_max_);
+  const float* q12 = NormalTable12();
   const float* q8 = CoarseNormalTable();
+  // The structured-light sensor measures disparity d = b f / z: noise and the lattice live there
+  // and the whole image is converted once (a loop that vectorises), so no pixel divides.
+  cv::Mat& disparity = disparity_;  // kept between frames: fresh pages cost more than the loop
+  disparity.create(ideal.size(), CV_32F);
+  ParallelRows(h, [&](int row_begin, int row_end) {
+    for (int r = row_begin; r < row_end; ++r) {
+      const float* z = ideal.ptr<float>(r);
+      float* d = disparity.ptr<float>(r);
+      for (int c = 0; c < w; ++c) d[c] = z[c] > 0.0f ? bf / z[c] : 0.0f;
+    }
+  });
   // The projector shadow: a point at depth z seen in column u is lit through projector column
   // u' = u − b f / z of the same row (pure x offset, same intrinsics), at the same planar depth.
   // Something nearer there by more than this share of z hides it from the projector.
   constexpr float kShadowTolerance = 0.02f;
 
   ParallelRows(h, [&](int row_begin, int row_end) {
-    std::vector<float> cos2_row(w, 1.0f);
-    for (int r = row_begin; r < row_end; ++r) {
+    std::vector<float> cos2_row(w, 1.0f), zeros(w, 0.0f);
+    for (int v = row_begin; v < row_end; ++v) {
+      const int r = InterleavedRow(v, h);  // the lower rows hold most of the valid pixels
+      // Two streams: one word per two pixels for the noise (12 bits axial, 2 × 8 bits lateral
+      // each), and draws taken only where a probability is in play (dark ramp, dropout).
       Rng rng(RowSeed(frame_seed, r, 0xD1));
+      Rng chance(RowSeed(frame_seed, r, 0xD3));
+      uint64_t word = 0;
       const float* z_in = ideal.ptr<float>(r);
-      const float* up = r > 0 ? ideal.ptr<float>(r - 1) : nullptr;
-      const float* down = r + 1 < h ? ideal.ptr<float>(r + 1) : nullptr;
+      const float* d_in = disparity.ptr<float>(r);
+      const float* up = r > 0 ? ideal.ptr<float>(r - 1) : zeros.data();
+      const float* down = r + 1 < h ? ideal.ptr<float>(r + 1) : zeros.data();
       if (need_angle) geo.Cos2Row(up, z_in, down, w, (r - geo.cy) / geo.fy, cos2_row.data());
       const float* proj = in.projector_depth_m ? in.projector_depth_m->ptr<float>(r) : nullptr;
-      const float* refl = in.ir_reflectance ? in.ir_reflectance->ptr<float>(r) : nullptr;
-      const float* lo = k.edge.enabled ? local_min.ptr<float>(r) : nullptr;
-      const float* hi = k.edge.enabled ? local_max.ptr<float>(r) : nullptr;
+      const float* refl = dark ? in.ir_reflectance->ptr<float>(r) : nullptr;
+      const float* lo = k.edge.enabled ? local_min_.ptr<float>(r) : nullptr;
+      const float* hi = k.edge.enabled ? local_max_.ptr<float>(r) : nullptr;
       float* z_out = depth_m->ptr<float>(r);
       uint8_t* why = reason->ptr<uint8_t>(r);
       for (int c = 0; c < w; ++c) {
-        const float z0 = z_in[c];
-        // One draw per pixel: bits 0–15 axial, 16–23 and 24–31 lateral, 32–47 dark material,
-        // 48–63 dropout.
-        const uint64_t bits = rng.Next();
+        const float z0 = z_in[c], d0 = d_in[c];
+        if ((c & 1) == 0) word = rng.Next();
+        const uint32_t bits = static_cast<uint32_t>(c & 1 ? word >> 32 : word);
         InvalidReason bad = InvalidReason::kValid;
-        float cos2 = 1.0f;
-        const float inv_z = 1.0f / z0;
         if (!(z0 > 0.0f) || z0 > zmax) {
           bad = InvalidReason::kTooFar;  // nothing hit reads as out of range
         } else if (z0 < zmin) {
           bad = InvalidReason::kTooNear;
         } else if (proj) {
-          const float u = c - bf * inv_z;
+          const float u = c - d0;
           const int c0 = static_cast<int>(u);
           if (u >= 0 && c0 + 1 < w) {
             const float limit = z0 * (1.0f - kShadowTolerance);
@@ -412,28 +446,33 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
         if (bad == InvalidReason::kValid && lo &&
             (lo[c] <= 0.0f || z0 - lo[c] > jump * z0 || hi[c] - z0 > jump * z0))
           bad = InvalidReason::kEdge;
-        if (bad == InvalidReason::kValid && need_angle) {
-          cos2 = cos2_row[c];
-          if (k.grazing.enabled && cos2 < sin2_limit) bad = InvalidReason::kGrazing;
+        const float cos2 = cos2_row[c];
+        if (bad == InvalidReason::kValid && k.grazing.enabled && cos2 < sin2_limit)
+          bad = InvalidReason::kGrazing;
+        if (bad == InvalidReason::kValid && refl) {
+          const float inv_z = d0 * inv_bf, ret = refl[c] * inv_z * inv_z;
+          if (ret < 2.0f * min_return &&
+              (ret <= min_return || Unit16(chance.Next()) < (2.0f * min_return - ret) / min_return))
+            bad = InvalidReason::kDarkMaterial;
         }
-        if (bad == InvalidReason::kValid && refl && k.dark_material.enabled &&
-            DarkDrop(refl[c], inv_z, min_return, Unit16(bits >> 32)))
-          bad = InvalidReason::kDarkMaterial;
-        if (bad == InvalidReason::kValid && Unit16(bits >> 48) < dropout) bad = InvalidReason::kDropout;
+        if (bad == InvalidReason::kValid && k.dropout.enabled &&
+            Unit16(chance.Next()) < k.dropout.probability)
+          bad = InvalidReason::kDropout;
         if (bad != InvalidReason::kValid) {
           z_out[c] = 0.0f;
           why[c] = static_cast<uint8_t>(bad);
           continue;
         }
         const int angle = Incidence::Index(cos2);
-        float z = z0;
+        float z = z0, d = d0;
         if (k.lateral_noise) {
           // Nguyen 2012, Eq. 6: the depth comes from a pixel displaced by N(0, σ_L) in u and v.
           const float sl = geo.lateral_px[angle];
-          const int du = RoundOffset(sl * q8[(bits >> 16) & 0xFF]);
-          const int dv = RoundOffset(sl * q8[(bits >> 24) & 0xFF]);
+          const int du = RoundOffset(sl * q8[(bits >> 12) & 0xFF]);
+          const int dv = RoundOffset(sl * q8[(bits >> 20) & 0xFF]);
           const int cc = std::clamp(c + du, 0, w - 1), rr = std::clamp(r + dv, 0, h - 1);
           z = ideal.ptr<float>(rr)[cc];
+          d = disparity.ptr<float>(rr)[cc];
           if (!(z > 0.0f) || z > zmax || z < zmin) {  // read across the silhouette's edge
             z_out[c] = 0.0f;
             why[c] = static_cast<uint8_t>(InvalidReason::kEdge);
@@ -441,24 +480,33 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
           }
         }
         if (k.axial_noise) {
-          // Nguyen 2012, Eq. 7, and its θ > 60° term (below 60° from the table by depth).
+          // Nguyen 2012, Eq. 7 (and its θ > 60° term), carried to disparity to first order:
+          // σ_d = σ_z d² / (b f). Below 60° from a table by disparity step. With the lattice,
+          // the Gaussian is reduced by its variance step²/12 so that the output spreads by σ_z.
+          const int i = RoundToInt(d * inv_step);
           float s;
-          if (cos2 >= 0.25f) {
-            s = sigma_by_mm[std::min(sigma_last, RoundToInt(1000.0f * z))];
+          if (cos2 >= 0.25f && i < sigma_d_size) {
+            s = sigma_d[i];
           } else {
             const float dz = z - 0.4f, theta = geo.theta[angle], g = kHalfPi - theta;
-            s = 0.0012f + 0.0019f * dz * dz + 0.0001f * theta * theta / (std::sqrt(z) * g * g);
-            if (reduce) {
-              const float q = step * z * z / bf;
-              s = std::sqrt(std::max(0.0f, s * s - q * q * (1.0f / 12.0f)));
-            }
+            float sz = 0.0012f + 0.0019f * dz * dz;
+            if (cos2 < 0.25f) sz += 0.0001f * theta * theta / (std::sqrt(z) * g * g);
+            s = sz * d * d * inv_bf;
+            if (reduce) s = std::sqrt(std::max(0.0f, s * s - step * step * (1.0f / 12.0f)));
           }
-          z += s * q16[bits & 0xFFFF];
+          d += s * q12[bits & 0xFFF];
         }
         if (k.quantisation) {
-          // z = b f / (k · step) for the nearest whole number k of disparity steps.
-          const int steps = RoundToInt(bf * inv_step / z);
-          z = steps < depth_of_steps_size ? depth_of_steps[steps] : bf_over_step / static_cast<float>(steps);
+          // Disparity in whole steps: z = b f / (n · step).
+          const int n = RoundToInt(std::max(d, 0.0f) * inv_step);
+          z = n < depth_of_steps_size ? depth_of_steps[n] : bf / (static_cast<float>(n) * step);
+        } else if (k.axial_noise) {
+          z = bf / d;
+        }
+        if (!(z > 0.0f) || z > 1e6f) {  // noise pushed the disparity through zero
+          z_out[c] = 0.0f;
+          why[c] = static_cast<uint8_t>(InvalidReason::kTooFar);
+          continue;
         }
         z_out[c] = z;
         why[c] = 0;
@@ -481,19 +529,21 @@ void DepthSensor::ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv:
   const float out_step = static_cast<float>(k.output_step_m);
   const float inv_out_step = out_step > 0 ? 1.0f / out_step : 0.0f;
   const float filtered = static_cast<float>(k.filtered_share);
-  const Incidence geo(intrinsics_);
-  cv::Mat local_min, local_max;
+  const Incidence& geo = *incidence_;
+  cv::Mat& local_min = local_min_;
+  cv::Mat& local_max = local_max_;
   if (k.edge.enabled) LocalMinMax(ideal, k.edge.radius_px, &local_min, &local_max);
   const float* q16 = NormalQuantileTable();
 
   const bool need_angle = k.grazing.enabled || k.axial_noise;
   ParallelRows(h, [&](int row_begin, int row_end) {
-    std::vector<float> cos2_row(w, 1.0f);
-    for (int r = row_begin; r < row_end; ++r) {
+    std::vector<float> cos2_row(w, 1.0f), zeros(w, 0.0f);
+    for (int v = row_begin; v < row_end; ++v) {
+      const int r = InterleavedRow(v, h);  // the lower rows hold most of the valid pixels
       Rng rng(RowSeed(frame_seed, r, 0xD2));
       const float* z_in = ideal.ptr<float>(r);
-      const float* up = r > 0 ? ideal.ptr<float>(r - 1) : nullptr;
-      const float* down = r + 1 < h ? ideal.ptr<float>(r + 1) : nullptr;
+      const float* up = r > 0 ? ideal.ptr<float>(r - 1) : zeros.data();
+      const float* down = r + 1 < h ? ideal.ptr<float>(r + 1) : zeros.data();
       if (need_angle) geo.Cos2Row(up, z_in, down, w, (r - geo.cy) / geo.fy, cos2_row.data());
       const float* refl = in.ir_reflectance ? in.ir_reflectance->ptr<float>(r) : nullptr;
       const float* lo = k.edge.enabled ? local_min.ptr<float>(r) : nullptr;

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -145,9 +146,12 @@ struct SensorInputs {
   const cv::Mat* ir_reflectance = nullptr;     ///< Null: every surface reflects well.
 };
 
+struct Incidence;  // per-column ray directions and angle tables (depth_sensor.cc)
+
 class DepthSensor {
  public:
   DepthSensor(const DepthSensorConfig& config, const Intrinsics& intrinsics);
+  ~DepthSensor();
 
   /// @pre the inputs are of the intrinsics' size.
   void Apply(const SensorInputs& in, int frame_index, cv::Mat* depth_m, cv::Mat* reason) const;
@@ -180,10 +184,14 @@ class DepthSensor {
                      cv::Mat* reason) const;
   DepthSensorConfig config_;
   Intrinsics intrinsics_;
+  std::unique_ptr<Incidence> incidence_;
   // Colour noise as a table: out = table[(channel · 256 + in) · 256 + u8 draw].
   std::vector<uint8_t> color_table_;
-  std::vector<float> sigma_by_mm_;     // v1: axial σ (m) below 60° at z = i mm
-  std::vector<float> depth_of_steps_;  // v1: b f / (i · step) (m)
+  // Scratch images, kept so that each frame does not fault in fresh pages. (Apply is const for
+  // its callers but not safe to call from two threads at once.)
+  mutable cv::Mat disparity_, local_min_, local_max_;
+  std::vector<float> sigma_d_by_step_;  // v1: axial σ in disparity (px) below 60°, at d = i · step
+  std::vector<float> depth_of_steps_;   // v1: b f / (i · step) (m)
 };
 
 /// Standard normal quantiles at (i + 0.5) / 65536, for fast table-driven Gaussian draws.
