@@ -14,3 +14,13 @@ crowdbench_add_test(crowd_test SOURCES crowds/crowd_test.cc DEPS crowdbench::cro
 crowdbench_add_test(crowd_scenario_test SOURCES crowds/crowd_scenario_test.cc DEPS crowdbench::apps
                     LABEL scenario)
 crowdbench_add_test(body_test SOURCES crowds/body_test.cc DEPS crowdbench::render)
+crowdbench_add_test(dbscan_test SOURCES crowdflow/dbscan_test.cc DEPS crowdbench::crowdflow)
+crowdbench_add_test(occlusion_polygon_test SOURCES crowdflow/occlusion_polygon_test.cc
+                    DEPS crowdbench::crowdflow)
+crowdbench_add_test(personal_space_test SOURCES crowdflow/personal_space_test.cc
+                    DEPS crowdbench::crowdflow)
+crowdbench_add_test(lab_fill_test SOURCES crowdflow/lab_fill_test.cc DEPS crowdbench::crowdflow)
+crowdbench_add_test(ground_plane_average_test SOURCES crowdflow/ground_plane_average_test.cc
+                    DEPS crowdbench::crowdflow)
+crowdbench_add_test(group_tracker_test SOURCES crowdflow/group_tracker_test.cc
+                    DEPS crowdbench::crowdflow)
