@@ -61,6 +61,7 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
     renderer_->RenderShiftedDepth(*world_, sc.kinect_v1.baseline_m, &projector_depth_);
     t.projector_ms = rt.projector_ms;
   }
+  sw.Lap();
   *truth = world_->Truth(frame->index);
   const double kinematic_truth_ms = sw.Lap();
 
