@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <numeric>
 
+#include "common/union_find.h"
 #include "common/error.h"
 #include "common/parallel.h"
 
@@ -71,19 +72,6 @@ inline bool Near(double xi, double yi, double ui, double vi, double si, double x
 Thresholds MakeThresholds(const DbscanConfig& c) {
   return {c.eps_distance_m * c.eps_distance_m, std::cos(c.eps_heading_rad), c.eps_speed_mps};
 }
-
-struct UnionFind {
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int Find(int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  }
-  void Join(int a, int b) {
-    a = Find(a), b = Find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-  std::vector<int> parent;
-};
 
 // Clusters, counts and statistics from final labels and core flags (both by input index).
 DbscanResult Finish(std::vector<int> labels, const std::vector<char>& core,

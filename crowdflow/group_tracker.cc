@@ -6,6 +6,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "common/union_find.h"
 #include "common/error.h"
 
 namespace crowdbench::crowdflow {
@@ -63,19 +64,6 @@ std::vector<std::vector<double>> Overlap(const std::vector<std::vector<Eigen::Ve
   }
   return out;
 }
-
-struct UnionFind {
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int Find(int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  }
-  void Join(int a, int b) {
-    a = Find(a), b = Find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-  std::vector<int> parent;
-};
 
 }  // namespace
 

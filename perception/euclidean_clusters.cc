@@ -8,25 +8,13 @@
 #include <array>
 #include <numeric>
 
+#include "common/union_find.h"
 #include "common/error.h"
 #include "common/stopwatch.h"
 
 namespace crowdbench::perception {
 
 namespace {
-
-struct UnionFind {
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int Find(int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  }
-  void Join(int a, int b) {
-    a = Find(a), b = Find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-  std::vector<int> parent;
-};
 
 // Groups point indices by union–find root, ordered by each group's smallest index.
 std::vector<std::vector<int>> Groups(UnionFind& uf, int n) {
