@@ -135,7 +135,25 @@ std::string ReportJson(const RunResult& run) {
   json methods = json::array();
   for (const MethodRun& m : run.methods) {
     const scoring::Summary& u = m.summary;
+    json crowd = nullptr;
+    if (m.groups) {
+      const scoring::CrowdSummary& c = m.crowd_summary;
+      auto num = [](double v) { return std::isnan(v) ? json(nullptr) : json(v); };
+      json bands = json::array();
+      for (int b = 0; b < scoring::kVisibilityBands; ++b)
+        bands.push_back({{"visibility", Format("%d-%d%%", 25 * b, 25 * (b + 1))},
+                         {"people", c.band_people[b]},
+                         {"detected_share", num(c.band_detected_share[b])},
+                         {"covered_share", num(c.band_covered_share[b])}});
+      crowd = {{"people_frames", c.people}, {"detected_share", num(c.detected_share)},
+               {"covered_share", num(c.covered_share)},
+               {"covered_vs_truth_r", num(c.covered_vs_truth_r)},
+               {"detected_vs_truth_r", num(c.detected_vs_truth_r)},
+               {"by_visibility", bands}, {"false_coverage", c.false_coverage},
+               {"mean_ari", num(c.mean_ari)}, {"ari_frames", c.ari_frames}};
+    }
     methods.push_back({{"name", m.name},
+                       {"groups", crowd},
                        {"frames", u.frames},
                        {"tp", u.tp}, {"fp", u.fp}, {"fn", u.fn}, {"ignored", u.ignored},
                        {"recall", u.recall}, {"precision", u.precision}, {"f1", u.f1},
@@ -302,6 +320,14 @@ std::string SummaryTable(const RunResult& run) {
                 ratio(u.f1).c_str(), u.mean_error_m, u.p95_error_m);
   }
   if (run.methods.empty()) o << "(no perception methods)\n";
+  for (const MethodRun& m : run.methods) {
+    if (!m.groups) continue;
+    const scoring::CrowdSummary& c = m.crowd_summary;
+    o << Format("%-20s groups: detected %.1f%%, covered %.1f%% of %ld people-frames in view; "
+                "r(covered, truth) %.3f; ARI %.2f; false coverage %.1f%%\n",
+                m.name.c_str(), 100 * c.detected_share, 100 * c.covered_share, c.people,
+                c.covered_vs_truth_r, c.mean_ari, 100 * c.false_coverage);
+  }
   // Why depth is missing, largest share first (docs/sensor.md).
   std::vector<std::pair<double, std::string>> reasons;
   for (const auto& [name, share] : run.invalid_fraction)

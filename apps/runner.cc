@@ -23,7 +23,8 @@ namespace {
 std::unique_ptr<perception::Method> MakeMethod(const std::string& name, const Scenario& s) {
   if (name == "euclidean_clusters")
     return std::make_unique<perception::EuclideanClusters>(s.euclidean_clusters);
-  CB_FAIL("unknown perception method '" << name << "' (allowed: euclidean_clusters)");
+  if (name == "crowd_flow") return std::make_unique<crowdflow::CrowdFlowMethod>(s.crowd_flow);
+  CB_FAIL("unknown perception method '" << name << "' (allowed: euclidean_clusters, crowd_flow)");
 }
 
 void Progress(int done, int total, double elapsed_s) {
@@ -72,7 +73,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   std::vector<std::unique_ptr<perception::Method>> methods;
   for (const std::string& name : scenario.methods) {
     methods.push_back(MakeMethod(name, scenario));
-    run.methods.push_back({name, {}, {}, {}});
+    run.methods.push_back({name, {}, {}, {}, name == "crowd_flow", {}, {}});
   }
   // Results go to a temporary folder beside the output and are renamed into place at the end.
   if (writing) staged.emplace(options.out_dir, options.force);
@@ -102,12 +103,18 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   double pixel_count = 0;
 
   render::SensorFrame frames[2];
+  render::TruthImages images;  // the segmentation, for the group methods' Detected measure
+  bool any_groups = false;
+  for (const auto& m : run.methods) any_groups = any_groups || m.groups;
+  scoring::CrowdScoringConfig crowd_scoring;
+  crowd_scoring.range_m = render::DepthSensor(scenario.sensor, source.intrinsics()).Range().max_m;
+  if (!std::isfinite(crowd_scoring.range_m)) crowd_scoring.range_m = 8.0;
   for (int i = 0; i < run.frames; ++i) {
     render::SensorFrame& frame = frames[i % 2];
     const render::SensorFrame* previous = i > 0 ? &frames[(i + 1) % 2] : nullptr;
     sim::TruthFrame truth;
     render::FrameTimings ft;
-    source.Next(&frame, &truth, nullptr, &ft);
+    source.Next(&frame, &truth, any_groups ? &images : nullptr, &ft);
     run.stage_ms["sim"].push_back(ft.sim_ms);
     run.stage_ms["render_rgb"].push_back(ft.rgb_ms);
     run.stage_ms["depth"].push_back(ft.depth_ms);
@@ -130,6 +137,9 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
       perception::PerceptionOutput out = methods[m]->Process(frame, previous);
       run.stage_ms["perception:" + run.methods[m].name].push_back(sw.Lap());
       run.methods[m].scores.push_back(scoring::ScoreFrame(truth, out, scenario.scoring));
+      if (run.methods[m].groups)
+        run.methods[m].crowd_scores.push_back(
+            scoring::ScoreCrowdFrame(truth, images.agent_index, out, crowd_scoring));
       scoring_ms += sw.Lap();
       run.methods[m].outputs.push_back(std::move(out));
     }
@@ -157,7 +167,10 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
     run.truth.push_back(std::move(truth));
     if (options.progress) Progress(i + 1, run.frames, wall.ElapsedMs() / 1000.0);
   }
-  for (auto& m : run.methods) m.summary = scoring::Summarise(m.scores);
+  for (auto& m : run.methods) {
+    m.summary = scoring::Summarise(m.scores);
+    if (m.groups) m.crowd_summary = scoring::SummariseCrowd(m.crowd_scores);
+  }
   run.group_events = source.world().crowd().group_events();
   for (int r = 0; r < render::kInvalidReasonCount; ++r)
     if (r != 0)

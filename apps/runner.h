@@ -22,6 +22,7 @@
 #include "apps/scenario.h"
 #include "crowds/crowd.h"
 #include "perception/output.h"
+#include "scoring/crowd_score.h"
 #include "scoring/score.h"
 #include "sim/ground_truth.h"
 
@@ -41,6 +42,10 @@ struct MethodRun {
   std::vector<perception::PerceptionOutput> outputs;  ///< Per frame.
   std::vector<scoring::FrameScore> scores;            ///< Per frame.
   scoring::Summary summary;
+  /// Group methods (those that report flow vectors): seed 000's per-frame measures.
+  bool groups = false;
+  std::vector<scoring::CrowdFrameScore> crowd_scores;
+  scoring::CrowdSummary crowd_summary;
 };
 
 /// Milliseconds per frame of each stage, in frame order.

@@ -32,7 +32,9 @@ namespace crowdbench::apps {
 namespace {
 
 /// Perception methods a scenario may name. Add the name here when a method is added.
-constexpr std::array<std::string_view, 1> kMethodNames{"euclidean_clusters"};
+constexpr std::array<std::string_view, 2> kMethodNames{"euclidean_clusters", "crowd_flow"};
+constexpr std::array<std::pair<std::string_view, crowdflow::FlowAlgorithm>, 2> kFlowAlgorithms{{
+    {"dis", crowdflow::FlowAlgorithm::kDis}, {"farneback", crowdflow::FlowAlgorithm::kFarneback}}};
 
 /// Euclidean-cluster neighbour searches by their names in the file.
 constexpr std::array<std::pair<std::string_view, perception::ClusterSearch>, 2> kClusterSearches{{
@@ -722,7 +724,7 @@ Field ParseSpawner(const Field& f, crowds::SpawnerConfig* s) {
 }
 
 void ParsePerception(const Field& f, Scenario* sc) {
-  const MapFields m(f, {"methods", "euclidean_clusters"});
+  const MapFields m(f, {"methods", "euclidean_clusters", "crowd_flow"});
   if (auto mf = m.Get("methods")) {
     sc->methods.clear();
     for (const Field& el : ToList(*mf, "method names (" + Join(kMethodNames) + ")")) {
@@ -764,6 +766,29 @@ void ParsePerception(const Field& f, Scenario* sc) {
       Read(g, "max_iterations", &c.ground.max_iterations, IntRange{1, 100000});
       Read(g, "min_inlier_fraction", &c.ground.min_inlier_fraction, Closed(0, 1));
     }
+  }
+  if (auto cf = m.Get("crowd_flow")) {
+    const MapFields e(*cf, {"flow", "step_px", "lab_fill_radius_px", "robot_height_m",
+                            "min_height_m", "max_range_m", "eps_distance_m", "eps_heading_deg",
+                            "eps_speed_mps", "min_points", "min_speed_mps", "alpha_m",
+                            "extension_m"});
+    crowdflow::CrowdFlowConfig& c = sc->crowd_flow;
+    if (auto ff = e.Get("flow")) c.flow = ToChoice(*ff, kFlowAlgorithms);
+    Read(e, "step_px", &c.step_px, IntRange{1, 64});
+    Read(e, "lab_fill_radius_px", &c.lab_fill_radius_px, IntRange{1, 15});
+    Read(e, "robot_height_m", &c.robot_height_m, OpenClosed(0, 3));
+    Read(e, "min_height_m", &c.min_height_m, Closed(0, 1));
+    Read(e, "max_range_m", &c.max_range_m, OpenClosed(0, 20));
+    Read(e, "eps_distance_m", &c.dbscan.eps_distance_m, OpenClosed(0, 5));
+    double heading_deg = c.dbscan.eps_heading_rad * 180.0 / M_PI;
+    Read(e, "eps_heading_deg", &heading_deg, OpenClosed(0, 180));
+    c.dbscan.eps_heading_rad = heading_deg * M_PI / 180.0;
+    Read(e, "eps_speed_mps", &c.dbscan.eps_speed_mps, OpenClosed(0, 5));
+    Read(e, "min_points", &c.dbscan.min_points, IntRange{1, 10000});
+    Read(e, "min_speed_mps", &c.dbscan.min_speed_mps, Closed(0, 5));
+    Read(e, "alpha_m", &c.polygon.alpha_m, OpenClosed(0, 5));
+    Read(e, "extension_m", &c.polygon.extension_m, Closed(0, 10));
+    CheckLess(e, "min_height_m", c.min_height_m, "robot_height_m", c.robot_height_m);
   }
 }
 

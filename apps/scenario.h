@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "crowds/spawner.h"
+#include "crowdflow/flow_method.h"
 #include "perception/euclidean_clusters.h"
 #include "render/depth_sensor.h"
 #include "scoring/score.h"
@@ -30,6 +31,7 @@ struct Scenario {
   render::DepthSensorConfig sensor;  ///< sensor.seed derived from `seed` ("sensor" stream).
   std::vector<std::string> methods{"euclidean_clusters"};
   perception::EuclideanClustersConfig euclidean_clusters;
+  crowdflow::CrowdFlowConfig crowd_flow;
   scoring::ScoringConfig scoring;
   bool save_frames = false;
   bool visibility = true;

@@ -26,6 +26,31 @@ struct Group {
   Eigen::Vector2d velocity_W{0, 0};
 };
 
+/// One sampled flow vector of a flow-based method (seed 000): where it was measured in the image
+/// and where it lies on the floor.
+struct FlowSample {
+  Eigen::Vector2f start_px{0, 0};  ///< In the previous image.
+  Eigen::Vector2f end_px{0, 0};    ///< In the current image.
+  Eigen::Vector2d start_W{0, 0}, end_W{0, 0};  ///< On the floor, world frame (m).
+  int group = -1;                  ///< Index into PerceptionOutput::groups; -1 noise, -2 static.
+};
+
+/// What a group claims on the floor: its occlusion polygon (the people it may hide) and its
+/// personal-space levels (ascending cost), world frame.
+struct GroupRegion {
+  int group = 0;  ///< Index into PerceptionOutput::groups.
+  std::vector<Eigen::Vector2d> polygon_W;
+  std::vector<double> levels;
+  std::vector<std::vector<Eigen::Vector2d>> personal_space_W;  ///< Per level.
+};
+
+/// A split or merge of tracked groups the method reports (track ids as in Group::id).
+struct GroupChange {
+  std::string type;  ///< "split" or "merge".
+  double t_s = 0;
+  std::vector<int> from_ids, to_ids;
+};
+
 struct PerceptionOutput {
   std::vector<Detection> detections;
   std::vector<Group> groups;
@@ -35,6 +60,10 @@ struct PerceptionOutput {
   std::map<std::string, int> counts;
   /// Estimated floor plane n·p + d = 0 in the camera frame, when the method estimates one.
   std::optional<Eigen::Vector4d> ground_C;
+  /// Flow-based methods: the sampled vectors, each group's floor regions, group changes.
+  std::vector<FlowSample> flow;
+  std::vector<GroupRegion> regions;
+  std::vector<GroupChange> group_changes;
 };
 
 }  // namespace crowdbench::perception

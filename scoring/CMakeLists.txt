@@ -1,3 +1,3 @@
 crowdbench_add_library(scoring
-  SOURCES score.cc
-  PUBLIC_DEPS crowdbench::sim Eigen3::Eigen)
+  SOURCES score.cc crowd_score.cc
+  PUBLIC_DEPS crowdbench::sim crowdbench::perception ${OpenCV_LIBS} Eigen3::Eigen)

@@ -26,3 +26,4 @@ crowdbench_add_test(ground_plane_average_test SOURCES crowdflow/ground_plane_ave
                     DEPS crowdbench::crowdflow)
 crowdbench_add_test(group_tracker_test SOURCES crowdflow/group_tracker_test.cc
                     DEPS crowdbench::crowdflow)
+crowdbench_add_test(crowd_score_test SOURCES scoring/crowd_score_test.cc DEPS crowdbench::scoring)

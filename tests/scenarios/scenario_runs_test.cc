@@ -119,5 +119,27 @@ TEST(ScenarioRunsTest, LShapedGroupIsOneGroupWithAPartlyHiddenMember) {
   EXPECT_LT(behind, 0.7);   // … behind the nearer of the leading pair
 }
 
+// Seed 000's method on the L-shaped group of its Fig. 1: every person in view is detected or
+// covered, the group comes out as one, and the paper's Farneback flow does as well as DIS.
+TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
+  for (auto flow : {crowdflow::FlowAlgorithm::kDis, crowdflow::FlowAlgorithm::kFarneback}) {
+    Scenario s = LoadScenarioFile("configs/l_shaped_group.yaml");
+    s.methods = {"crowd_flow"};
+    s.crowd_flow.flow = flow;
+    const RunResult r = RunScenario(s, {});  // 4 s: the group walks from 7.5 m into range
+    ASSERT_EQ(r.methods.size(), 1u);
+    const scoring::CrowdSummary& c = r.methods[0].crowd_summary;
+    EXPECT_GT(c.people, 60);
+    EXPECT_GE(c.detected_share, 0.9);
+    EXPECT_GE(c.covered_share, c.detected_share);
+    EXPECT_GT(c.mean_ari, 0.5);
+    EXPECT_LT(c.false_coverage, 0.8);
+    int frames_with_groups = 0;
+    for (const auto& out : r.methods[0].outputs) frames_with_groups += !out.groups.empty();
+    EXPECT_GE(frames_with_groups, 35);  // from when the group is within the 6 m range
+  }
+}
+
 }  // namespace
 }  // namespace crowdbench::apps
+

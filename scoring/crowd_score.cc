@@ -1,0 +1,164 @@
+#include "scoring/crowd_score.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace crowdbench::scoring {
+namespace {
+
+int Band(double visibility) {
+  return std::clamp(static_cast<int>(visibility * kVisibilityBands), 0, kVisibilityBands - 1);
+}
+
+bool InsidePolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
+  bool inside = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Eigen::Vector2d &a = poly[i], &b = poly[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+double Choose2(double n) { return n * (n - 1) / 2; }
+
+}  // namespace
+
+double AdjustedRandIndex(const std::vector<int>& a, const std::vector<int>& b) {
+  const size_t n = a.size();
+  if (n < 2 || b.size() != n) return std::numeric_limits<double>::quiet_NaN();
+  std::map<std::pair<int, int>, int> joint;
+  std::map<int, int> ra, rb;
+  for (size_t i = 0; i < n; ++i) ++joint[{a[i], b[i]}], ++ra[a[i]], ++rb[b[i]];
+  double index = 0, sa = 0, sb = 0;
+  for (const auto& [k, c] : joint) index += Choose2(c);
+  for (const auto& [k, c] : ra) sa += Choose2(c);
+  for (const auto& [k, c] : rb) sb += Choose2(c);
+  const double expected = sa * sb / Choose2(static_cast<double>(n));
+  const double max_index = 0.5 * (sa + sb);
+  // Both labellings all singletons or both one group: identical, and ARI's 0/0 is 1.
+  if (max_index == expected) return 1.0;
+  return (index - expected) / (max_index - expected);
+}
+
+double PearsonR(const std::vector<double>& x, const std::vector<double>& y) {
+  const size_t n = x.size();
+  if (n < 2 || y.size() != n) return std::numeric_limits<double>::quiet_NaN();
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < n; ++i) mx += x[i], my += y[i];
+  mx /= n, my /= n;
+  double sxy = 0, sxx = 0, syy = 0;
+  for (size_t i = 0; i < n; ++i) {
+    sxy += (x[i] - mx) * (y[i] - my);
+    sxx += (x[i] - mx) * (x[i] - mx);
+    syy += (y[i] - my) * (y[i] - my);
+  }
+  if (sxx == 0 || syy == 0) return std::numeric_limits<double>::quiet_NaN();
+  return sxy / std::sqrt(sxx * syy);
+}
+
+CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& agent_index,
+                                const perception::PerceptionOutput& out,
+                                const CrowdScoringConfig& config) {
+  CrowdFrameScore s;
+  s.frame = truth.index;
+  const int n = static_cast<int>(truth.agents.size());
+  // Which group's vectors land on which agent: votes per (agent, group).
+  std::vector<std::map<int, int>> votes(n);
+  for (const perception::FlowSample& f : out.flow) {
+    if (f.group < 0) continue;
+    const int u = static_cast<int>(std::lround(f.end_px.x()));
+    const int v = static_cast<int>(std::lround(f.end_px.y()));
+    if (u < 0 || v < 0 || u >= agent_index.cols || v >= agent_index.rows) continue;
+    const int a = agent_index.at<int32_t>(v, u);
+    if (a >= 0 && a < n) ++votes[a][f.group];
+  }
+  std::vector<int> method_label, truth_label;
+  for (int a = 0; a < n; ++a) {
+    const sim::AgentTruth& t = truth.agents[a];
+    if (!t.active || t.unoccluded_px <= 0 || t.centroid_depth_m <= 0 ||
+        t.centroid_depth_m > config.range_m)
+      continue;
+    const bool detected = !votes[a].empty();
+    bool covered = detected;
+    for (size_t g = 0; g < out.regions.size() && !covered; ++g)
+      if (out.regions[g].polygon_W.size() >= 3 && InsidePolygon(out.regions[g].polygon_W, t.p_W))
+        covered = true;
+    const int band = Band(std::max(0.0, t.visibility));
+    s.people += t.persons, s.band_people[band] += t.persons;
+    if (detected) s.detected += t.persons, s.band_detected[band] += t.persons;
+    if (covered) s.covered += t.persons, s.band_covered[band] += t.persons;
+    if (detected) {
+      // The agent's group in the method: the one most of its vectors belong to.
+      const auto best = std::max_element(votes[a].begin(), votes[a].end(),
+                                         [](auto& x, auto& y) { return x.second < y.second; });
+      method_label.push_back(best->first);
+      truth_label.push_back(t.group_id >= 0 ? t.group_id : -1 - a);  // alone: its own group
+    }
+  }
+  s.ari_agents = static_cast<int>(method_label.size());
+  s.ari = AdjustedRandIndex(method_label, truth_label);
+
+  // Polygon area and the part of it that holds nobody, on a grid over the polygons' bounds.
+  Eigen::Vector2d lo(1e18, 1e18), hi(-1e18, -1e18);
+  for (const auto& r : out.regions)
+    for (const auto& p : r.polygon_W) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  if (lo.x() < hi.x()) {
+    const double cell = config.coverage_cell_m, r2 = config.person_radius_m * config.person_radius_m;
+    for (double y = lo.y() + 0.5 * cell; y < hi.y(); y += cell)
+      for (double x = lo.x() + 0.5 * cell; x < hi.x(); x += cell) {
+        const Eigen::Vector2d p(x, y);
+        bool inside = false;
+        for (const auto& r : out.regions)
+          if (r.polygon_W.size() >= 3 && InsidePolygon(r.polygon_W, p)) {
+            inside = true;
+            break;
+          }
+        if (!inside) continue;
+        s.polygon_area_m2 += cell * cell;
+        bool someone = false;
+        for (const sim::AgentTruth& t : truth.agents)
+          if (t.active && (t.p_W - p).squaredNorm() <= r2) {
+            someone = true;
+            break;
+          }
+        if (!someone) s.empty_area_m2 += cell * cell;
+      }
+  }
+  return s;
+}
+
+CrowdSummary SummariseCrowd(const std::vector<CrowdFrameScore>& frames) {
+  CrowdSummary u;
+  u.frames = static_cast<int>(frames.size());
+  std::vector<double> truth, covered, detected;
+  double polygon = 0, empty = 0, ari = 0;
+  for (const CrowdFrameScore& f : frames) {
+    u.people += f.people, u.detected += f.detected, u.covered += f.covered;
+    truth.push_back(f.people), covered.push_back(f.covered), detected.push_back(f.detected);
+    for (int b = 0; b < kVisibilityBands; ++b) {
+      u.band_people[b] += f.band_people[b];
+      u.band_detected_share[b] += f.band_detected[b];
+      u.band_covered_share[b] += f.band_covered[b];
+    }
+    polygon += f.polygon_area_m2, empty += f.empty_area_m2;
+    if (!std::isnan(f.ari)) ari += f.ari, ++u.ari_frames;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  u.detected_share = u.people ? static_cast<double>(u.detected) / u.people : nan;
+  u.covered_share = u.people ? static_cast<double>(u.covered) / u.people : nan;
+  for (int b = 0; b < kVisibilityBands; ++b) {
+    u.band_detected_share[b] = u.band_people[b] ? u.band_detected_share[b] / u.band_people[b] : nan;
+    u.band_covered_share[b] = u.band_people[b] ? u.band_covered_share[b] / u.band_people[b] : nan;
+  }
+  u.covered_vs_truth_r = PearsonR(covered, truth);
+  u.detected_vs_truth_r = PearsonR(detected, truth);
+  u.false_coverage = polygon > 0 ? empty / polygon : 0.0;
+  u.mean_ari = u.ari_frames ? ari / u.ari_frames : nan;
+  return u;
+}
+
+}  // namespace crowdbench::scoring

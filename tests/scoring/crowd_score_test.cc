@@ -1,0 +1,83 @@
+// Seed 000's measures on hand-made frames with known answers.
+#include "scoring/crowd_score.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace crowdbench::scoring {
+namespace {
+
+sim::AgentTruth Person(int id, Eigen::Vector2d p, int group, double visibility = 1.0) {
+  sim::AgentTruth a;
+  a.id = id;
+  a.p_W = p;
+  a.group_id = group;
+  a.unoccluded_px = 500;
+  a.visible_px = static_cast<int>(500 * visibility);
+  a.visibility = visibility;
+  a.centroid_depth_m = p.x();
+  return a;
+}
+
+TEST(CrowdScoreTest, AdjustedRandIndexKnownValues) {
+  EXPECT_DOUBLE_EQ(AdjustedRandIndex({0, 0, 1, 1}, {5, 5, 7, 7}), 1.0);  // same up to names
+  EXPECT_DOUBLE_EQ(AdjustedRandIndex({0, 0, 1, 1}, {0, 1, 0, 1}), -0.5);
+  // Hubert & Arabie's worked example size: {0,0,0,1,1,1} vs {0,0,1,1,2,2}: ARI = 0.2424…
+  EXPECT_NEAR(AdjustedRandIndex({0, 0, 0, 1, 1, 1}, {0, 0, 1, 1, 2, 2}), 0.242424, 1e-6);
+  EXPECT_TRUE(std::isnan(AdjustedRandIndex({1}, {1})));
+}
+
+TEST(CrowdScoreTest, PearsonKnownValues) {
+  EXPECT_NEAR(PearsonR({1, 2, 3, 4}, {2, 4, 6, 8}), 1.0, 1e-12);
+  EXPECT_NEAR(PearsonR({1, 2, 3, 4}, {4, 3, 2, 1}), -1.0, 1e-12);
+  EXPECT_NEAR(PearsonR({1, 2, 3}, {1, 3, 2}), 0.5, 1e-12);
+  EXPECT_TRUE(std::isnan(PearsonR({1, 1, 1}, {1, 2, 3})));
+}
+
+// Three people: A seen and hit by a vector, B hidden behind A inside A's group polygon, C in
+// view but neither hit nor inside; D beyond the range; a pooled body inactive.
+TEST(CrowdScoreTest, DetectedCoveredBandsAndFalseCoverage) {
+  sim::TruthFrame t;
+  t.agents = {Person(1, {2, 0}, 7), Person(2, {3, 0}, 7, 0.1), Person(3, {2, 2}, -1, 0.6),
+              Person(4, {9, 0}, -1)};
+  t.agents.push_back(Person(5, {2, -2}, -1));
+  t.agents.back().active = false;
+  cv::Mat index(100, 100, CV_32S, cv::Scalar(-1));
+  index(cv::Rect(10, 10, 20, 40)).setTo(0);  // A's pixels
+  index(cv::Rect(60, 10, 20, 40)).setTo(2);  // C's pixels
+  perception::PerceptionOutput out;
+  perception::FlowSample hit;
+  hit.end_px = {20, 30};
+  hit.group = 0;
+  perception::FlowSample noise = hit;
+  noise.end_px = {70, 30};
+  noise.group = -1;  // on C, but noise: not detected
+  out.flow = {hit, noise};
+  out.groups.resize(1);
+  perception::GroupRegion r;
+  r.group = 0;
+  r.polygon_W = {{1.5, -0.5}, {3.5, -0.5}, {3.5, 0.5}, {1.5, 0.5}};  // 2 m², holds A and B
+  out.regions = {r};
+  CrowdScoringConfig c;
+  c.range_m = 6.0;
+  const CrowdFrameScore s = ScoreCrowdFrame(t, index, out, c);
+  EXPECT_EQ(s.people, 3);
+  EXPECT_EQ(s.detected, 1);
+  EXPECT_EQ(s.covered, 2);
+  EXPECT_EQ(s.band_people[0], 1);   // B at 10 %
+  EXPECT_EQ(s.band_covered[0], 1);
+  EXPECT_EQ(s.band_people[2], 1);   // C at 60 %
+  EXPECT_EQ(s.band_detected[2], 0);
+  EXPECT_NEAR(s.polygon_area_m2, 2.0, 0.02);
+  // Empty: the polygon less two discs of 0.3 m (0.283 m² each).
+  EXPECT_NEAR(s.empty_area_m2, 2.0 - 2 * M_PI * 0.09, 0.03);
+  const CrowdSummary u = SummariseCrowd({s, s});
+  EXPECT_NEAR(u.detected_share, 1.0 / 3, 1e-12);
+  EXPECT_NEAR(u.covered_share, 2.0 / 3, 1e-12);
+  EXPECT_NEAR(u.false_coverage, (2.0 - 2 * M_PI * 0.09) / 2.0, 0.02);
+  EXPECT_TRUE(std::isnan(u.covered_vs_truth_r));  // no spread over two equal frames
+}
+
+}  // namespace
+}  // namespace crowdbench::scoring
