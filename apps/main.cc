@@ -3,6 +3,8 @@
 //                  [--profile]
 //   crowdbench validate SCENARIO.yaml
 //   crowdbench gallery --out DIR
+//   crowdbench step-sweep [SCENARIO.yaml] [--steps 2,4,8,16] [--frames N] [--flow dis|farneback]
+//                         [--out DIR] [--force]
 //   crowdbench sensor-check [--out DIR] [--force] [--frames N] [--model kinect_v1|kinect_v2|both]
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -17,6 +19,7 @@
 #include "apps/runner.h"
 #include "apps/scenario.h"
 #include "apps/sensor_check.h"
+#include "apps/step_sweep.h"
 #include "common/error.h"
 #include "common/files.h"
 
@@ -97,6 +100,19 @@ int main(int argc, char** argv) {
   check->add_option("--model", check_model, "kinect_v1, kinect_v2 or both")
       ->check(CLI::IsMember({"kinect_v1", "kinect_v2", "both"}));
 
+  std::string sweep_path, sweep_dir, sweep_flow;
+  std::vector<int> sweep_steps{2, 4, 6, 8, 10, 12, 14, 16};
+  bool sweep_force = false;
+  int sweep_frames = -1;
+  CLI::App* sweep = app.add_subcommand(
+      "step-sweep", "Detected, Covered and time of crowd_flow against its sampling step (seed 000, Fig. 8)");
+  sweep->add_option("scenario", sweep_path, "Scenario YAML (the built-in default without one)");
+  sweep->add_option("--steps", sweep_steps, "Steps in px")->delimiter(',')->check(CLI::Range(1, 64));
+  sweep->add_option("--frames", sweep_frames, "Number of frames")->check(CLI::Range(2, 100000));
+  sweep->add_option("--flow", sweep_flow, "Optical flow")->check(CLI::IsMember({"dis", "farneback"}));
+  sweep->add_option("--out", sweep_dir, "Output folder (default: runs/<scenario>_step_sweep)");
+  sweep->add_flag("--force", sweep_force, "Replace the results in an existing output folder");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help
@@ -117,6 +133,20 @@ int main(int argc, char** argv) {
     if (*gallery) {
       cb::apps::WriteKindGallery(gallery_dir);
       std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", gallery_dir.c_str());
+      return 0;
+    }
+    if (*sweep) {
+      Loaded l = Load(sweep_path, std::nullopt);
+      if (sweep_flow == "dis") l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kDis;
+      if (sweep_flow == "farneback")
+        l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kFarneback;
+      const std::string dir = sweep_dir.empty() ? "runs/" + l.scenario.name + "_step_sweep" : sweep_dir;
+      cb::CheckOutputDir(dir, sweep_force);
+      const cb::apps::StepSweepResult r =
+          cb::apps::RunStepSweep(l.scenario, sweep_steps, sweep_frames, ::isatty(STDERR_FILENO));
+      cb::apps::WriteStepSweep(r, dir, sweep_force);
+      std::cout << cb::apps::StepSweepTable(r);
+      std::cout << "results: " << dir << "/ (step_sweep.csv, step_sweep.txt, step_sweep.png)\n";
       return 0;
     }
     if (*check) {

@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "common/files.h"
+#include "common/format.h"
 #include "crowds/kinds.h"
 
 namespace crowdbench::apps {
@@ -227,6 +228,75 @@ cv::Mat DrawTopDownRun(const Scenario& s, const std::vector<sim::TruthFrame>& tr
         cv::circle(img, f((*outputs)[i].detections[d].p_W), 2, false_det[d] ? kFalse : kHit,
                    cv::FILLED, cv::LINE_AA);
     }
+  }
+  return img;
+}
+
+namespace {
+
+// A distinct colour per group index (golden-angle hues), BGR.
+cv::Scalar GroupColour(int g) {
+  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar((g * 47) % 180, 220, 235)), bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
+  return cv::Scalar(c[0], c[1], c[2]);
+}
+
+}  // namespace
+
+cv::Mat DrawFlowOverlay(const render::SensorFrame& frame, const perception::PerceptionOutput& out) {
+  cv::Mat img;
+  cv::addWeighted(frame.bgr, 0.6, cv::Mat(frame.bgr.size(), CV_8UC3, cv::Scalar(0, 0, 0)), 0.4, 0,
+                  img);
+  for (const perception::FlowSample& f : out.flow) {
+    const cv::Point a(static_cast<int>(f.start_px.x()), static_cast<int>(f.start_px.y()));
+    const cv::Point b(static_cast<int>(std::lround(f.end_px.x())),
+                      static_cast<int>(std::lround(f.end_px.y())));
+    if (f.group < 0) {  // noise and static vectors: small grey dots
+      cv::circle(img, b, 1, f.group == -1 ? cv::Scalar(200, 200, 200) : cv::Scalar(90, 90, 90),
+                 cv::FILLED);
+      continue;
+    }
+    // Drawn 3× longer than measured: one frame's motion is a few pixels.
+    const cv::Point tip = b + 3 * (b - a);
+    cv::arrowedLine(img, b, tip, GroupColour(f.group), 1, cv::LINE_AA, 0, 0.3);
+  }
+  for (size_t g = 0; g < out.groups.size(); ++g)
+    cv::putText(img, Format("group %d", out.groups[g].id), {8, 16 + 14 * static_cast<int>(g)},
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, GroupColour(static_cast<int>(g)), 1, cv::LINE_AA);
+  return img;
+}
+
+cv::Mat DrawGroupsTopDown(const Scenario& s, const sim::TruthFrame& truth,
+                          const perception::PerceptionOutput& out) {
+  const MapFrame f = MapOf(s);
+  cv::Mat img = DrawMapBase(s, f);
+  // Personal space: each level's hull filled lightly, higher levels darker; then the polygon.
+  for (const perception::GroupRegion& r : out.regions) {
+    const cv::Scalar c = GroupColour(r.group);
+    for (size_t l = 0; l < r.personal_space_W.size(); ++l) {
+      std::vector<cv::Point> hull;
+      for (const auto& p : r.personal_space_W[l]) hull.push_back(f(p));
+      if (hull.size() < 3) continue;
+      cv::Mat layer = img.clone();
+      cv::fillPoly(layer, std::vector<std::vector<cv::Point>>{hull}, c, cv::LINE_AA);
+      cv::addWeighted(layer, 0.04, img, 0.96, 0, img);
+      if (l == 0 || l + 1 == r.personal_space_W.size())  // the edge and the core
+        cv::polylines(img, std::vector<std::vector<cv::Point>>{hull}, true, c, 1, cv::LINE_AA);
+    }
+    std::vector<cv::Point> poly;
+    for (const auto& p : r.polygon_W) poly.push_back(f(p));
+    if (poly.size() >= 2)
+      cv::polylines(img, std::vector<std::vector<cv::Point>>{poly}, true, c, 2, cv::LINE_AA);
+  }
+  for (const perception::FlowSample& v : out.flow)
+    cv::circle(img, f(v.end_W), 1, v.group >= 0 ? GroupColour(v.group) : cv::Scalar(150, 150, 150),
+               cv::FILLED);
+  for (const sim::AgentTruth& t : truth.agents) {
+    if (!t.active) continue;
+    cv::circle(img, f(t.p_W), f.Px(0.25), cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    cv::putText(img, std::to_string(t.id), f(t.p_W) + cv::Point(f.Px(0.25) + 2, -2),
+                cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   }
   return img;
 }

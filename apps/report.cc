@@ -150,7 +150,11 @@ std::string ReportJson(const RunResult& run) {
                {"covered_vs_truth_r", num(c.covered_vs_truth_r)},
                {"detected_vs_truth_r", num(c.detected_vs_truth_r)},
                {"by_visibility", bands}, {"false_coverage", c.false_coverage},
-               {"mean_ari", num(c.mean_ari)}, {"ari_frames", c.ari_frames}};
+               {"mean_ari", num(c.mean_ari)}, {"ari_frames", c.ari_frames},
+               {"splits_and_merges",
+                {{"truth", c.changes.truth}, {"reported", c.changes.reported},
+                 {"precision", num(c.changes.precision)}, {"recall", num(c.changes.recall)},
+                 {"window_s", 1.0}}}};
     }
     methods.push_back({{"name", m.name},
                        {"groups", crowd},
@@ -324,9 +328,11 @@ std::string SummaryTable(const RunResult& run) {
     if (!m.groups) continue;
     const scoring::CrowdSummary& c = m.crowd_summary;
     o << Format("%-20s groups: detected %.1f%%, covered %.1f%% of %ld people-frames in view; "
-                "r(covered, truth) %.3f; ARI %.2f; false coverage %.1f%%\n",
+                "r(covered, truth) %.3f; ARI %.2f; false coverage %.1f%%; splits/merges %d "
+                "reported, %d true, %d found\n",
                 m.name.c_str(), 100 * c.detected_share, 100 * c.covered_share, c.people,
-                c.covered_vs_truth_r, c.mean_ari, 100 * c.false_coverage);
+                c.covered_vs_truth_r, c.mean_ari, 100 * c.false_coverage, c.changes.reported,
+                c.changes.truth, c.changes.truth_found);
   }
   // Why depth is missing, largest share first (docs/sensor.md).
   std::vector<std::pair<double, std::string>> reasons;

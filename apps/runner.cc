@@ -78,12 +78,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   // Results go to a temporary folder beside the output and are renamed into place at the end.
   if (writing) staged.emplace(options.out_dir, options.force);
   const fs::path out = writing ? staged->path() : fs::path();
-  render::FrameSourceConfig source_config;
-  source_config.world = scenario.world;
-  source_config.sensor = scenario.sensor;
-  source_config.frame_rate_hz = scenario.frame_rate_hz;
-  source_config.visibility = scenario.visibility;
-  render::FrameSource source(source_config);
+  render::FrameSource source(scenario.SourceConfig());
   if (writing && save_frames) fs::create_directories(out / "frames");
   run.gl_renderer = source.gl_description();
   run.width_px = source.intrinsics().width;
@@ -106,9 +101,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   render::TruthImages images;  // the segmentation, for the group methods' Detected measure
   bool any_groups = false;
   for (const auto& m : run.methods) any_groups = any_groups || m.groups;
-  scoring::CrowdScoringConfig crowd_scoring;
-  crowd_scoring.range_m = render::DepthSensor(scenario.sensor, source.intrinsics()).Range().max_m;
-  if (!std::isfinite(crowd_scoring.range_m)) crowd_scoring.range_m = 8.0;
+  const scoring::CrowdScoringConfig crowd_scoring = scenario.CrowdScoring();
   for (int i = 0; i < run.frames; ++i) {
     render::SensorFrame& frame = frames[i % 2];
     const render::SensorFrame* previous = i > 0 ? &frames[(i + 1) % 2] : nullptr;
@@ -163,15 +156,30 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
                DrawOverlay(frame, truth, out, score, scenario.scoring));
       WritePng(dir / (std::string(stem) + "_topdown.png"),
                DrawTopDown(scenario, truth, out, score));
+      for (const MethodRun& m : run.methods) {
+        if (!m.groups) continue;
+        WritePng(dir / (std::string(stem) + "_flow.png"), DrawFlowOverlay(frame, m.outputs.back()));
+        WritePng(dir / (std::string(stem) + "_groups.png"),
+                 DrawGroupsTopDown(scenario, truth, m.outputs.back()));
+        break;
+      }
     }
     run.truth.push_back(std::move(truth));
     if (options.progress) Progress(i + 1, run.frames, wall.ElapsedMs() / 1000.0);
   }
+  run.group_events = source.world().crowd().group_events();
+  std::vector<scoring::ChangeEvent> true_changes;
+  for (const crowds::GroupEvent& e : run.group_events)
+    true_changes.push_back({e.type == crowds::GroupEvent::Type::kSplit, e.time_s});
   for (auto& m : run.methods) {
     m.summary = scoring::Summarise(m.scores);
-    if (m.groups) m.crowd_summary = scoring::SummariseCrowd(m.crowd_scores);
+    if (!m.groups) continue;
+    m.crowd_summary = scoring::SummariseCrowd(m.crowd_scores);
+    std::vector<scoring::ChangeEvent> reported;
+    for (const auto& out : m.outputs)
+      for (const auto& c : out.group_changes) reported.push_back({c.type == "split", c.t_s});
+    m.crowd_summary.changes = scoring::ScoreChanges(true_changes, reported);
   }
-  run.group_events = source.world().crowd().group_events();
   for (int r = 0; r < render::kInvalidReasonCount; ++r)
     if (r != 0)
       run.invalid_fraction[render::InvalidReasonName(static_cast<render::InvalidReason>(r))] =

@@ -1218,6 +1218,24 @@ int Scenario::frame_count() const {
   return std::max(1, static_cast<int>(std::floor(duration_s * frame_rate_hz + 1e-9)));
 }
 
+render::FrameSourceConfig Scenario::SourceConfig() const {
+  render::FrameSourceConfig c;
+  c.world = world;
+  c.sensor = sensor;
+  c.frame_rate_hz = frame_rate_hz;
+  c.visibility = visibility;
+  return c;
+}
+
+scoring::CrowdScoringConfig Scenario::CrowdScoring() const {
+  scoring::CrowdScoringConfig c;
+  const render::Intrinsics k =
+      render::Intrinsics::FromFovy(world.camera.fovy_deg, world.camera.width_px, world.camera.height_px);
+  c.range_m = render::DepthSensor(sensor, k).Range().max_m;
+  if (!std::isfinite(c.range_m)) c.range_m = 8.0;  // ideal: the hall's scale
+  return c;
+}
+
 std::string Scenario::AgentsText() const {
   size_t pooled = 0;
   for (const crowds::AgentSpec& a : world.agents) pooled += a.motion == crowds::Motion::kPool;

@@ -13,6 +13,8 @@
 #include "crowdflow/flow_method.h"
 #include "perception/euclidean_clusters.h"
 #include "render/depth_sensor.h"
+#include "render/frame_source.h"
+#include "scoring/crowd_score.h"
 #include "scoring/score.h"
 #include "sim/world.h"
 
@@ -39,6 +41,10 @@ struct Scenario {
   int frame_count() const;
   /// "8 agents" or "6 agents + 108 bodies for 2 flows": what the scene holds.
   std::string AgentsText() const;
+  /// The frame generator's settings for this scenario.
+  render::FrameSourceConfig SourceConfig() const;
+  /// The group measures' settings: the population ends at the sensor's range.
+  scoring::CrowdScoringConfig CrowdScoring() const;
 };
 
 /// Parses scenario YAML. `source` names the text in messages (a path or "<built-in default>").

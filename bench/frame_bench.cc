@@ -24,10 +24,7 @@ cb::apps::Scenario Crowd(int agents) {
 }
 
 cb::render::FrameSourceConfig SourceConfig(const cb::apps::Scenario& s, bool visibility) {
-  cb::render::FrameSourceConfig c;
-  c.world = s.world;
-  c.sensor = s.sensor;
-  c.frame_rate_hz = s.frame_rate_hz;
+  cb::render::FrameSourceConfig c = s.SourceConfig();
   c.visibility = visibility;
   return c;
 }

@@ -33,7 +33,10 @@ Polygon2 ConvexHull(std::vector<Eigen::Vector2d> pts) {
 
 std::vector<Polygon2> ConcaveHullRings(const std::vector<Eigen::Vector2d>& points,
                                        double alpha_m) {
-  if (points.size() < 4 || ConvexHull(points).size() < 3) return {};
+  if (points.size() < 4) return {};
+  // A hull thinner than a square millimetre: qhull would only print a precision warning.
+  const Polygon2 convex = ConvexHull(points);
+  if (convex.size() < 3 || std::abs(SignedArea(convex)) < 1e-6) return {};
   // A failed hull is a result here (Alg. 2 falls back to the convex hull): keep PCL quiet.
   static const bool quiet = [] {
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);

@@ -41,6 +41,20 @@ struct CrowdFrameScore {
   int ari_agents = 0;
 };
 
+/// A split or merge, of the method's tracks or of the motion model's groups (join counts as a
+/// merge: a person taken into a group).
+struct ChangeEvent {
+  bool split = true;
+  double t_s = 0;
+};
+
+struct ChangeScore {
+  int truth = 0, reported = 0;
+  int truth_found = 0;     ///< Truth events with a reported one of the same kind within the window.
+  int reported_true = 0;   ///< Reported events with a truth one of the same kind within the window.
+  double precision = 0, recall = 0;  ///< NaN when there is nothing to divide by.
+};
+
 struct CrowdSummary {
   int frames = 0;
   long people = 0, detected = 0, covered = 0;
@@ -53,7 +67,13 @@ struct CrowdSummary {
   double false_coverage = 0;  ///< Σ empty area / Σ polygon area (0 when no polygon).
   double mean_ari = 0;        ///< Over frames where it is defined.
   int ari_frames = 0;
+  ChangeScore changes;        ///< Filled by the caller (needs the whole run's events).
 };
+
+/// Precision and recall of reported splits and merges against the true ones, each matched to
+/// any event of the same kind within window_s (seed 000 gives no protocol: 1 s here).
+ChangeScore ScoreChanges(const std::vector<ChangeEvent>& truth,
+                         const std::vector<ChangeEvent>& reported, double window_s = 1.0);
 
 /// @param agent_index the frame's segmentation (render::TruthImages::agent_index).
 CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& agent_index,

@@ -79,5 +79,16 @@ TEST(CrowdScoreTest, DetectedCoveredBandsAndFalseCoverage) {
   EXPECT_TRUE(std::isnan(u.covered_vs_truth_r));  // no spread over two equal frames
 }
 
+TEST(CrowdScoreTest, SplitsAndMergesWithinOneSecond) {
+  const std::vector<ChangeEvent> truth{{true, 5.0}, {false, 9.0}};
+  const std::vector<ChangeEvent> reported{{true, 5.6}, {true, 9.2}, {false, 10.5}};
+  const ChangeScore c = ScoreChanges(truth, reported);
+  EXPECT_EQ(c.truth_found, 1);     // the split; the merge's report is 1.5 s late
+  EXPECT_EQ(c.reported_true, 1);   // the split at 9.2 s matches no true split
+  EXPECT_DOUBLE_EQ(c.recall, 0.5);
+  EXPECT_NEAR(c.precision, 1.0 / 3, 1e-12);
+  EXPECT_DOUBLE_EQ(ScoreChanges(truth, reported, 2.0).recall, 1.0);
+}
+
 }  // namespace
 }  // namespace crowdbench::scoring
