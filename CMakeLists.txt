@@ -17,7 +17,7 @@ option(CROWDBENCH_BUILD_BENCH "Build the Google Benchmark programs" ON)
 find_package(mujoco REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video objdetect)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video videoio objdetect)
 find_package(PCL REQUIRED COMPONENTS common filters segmentation sample_consensus kdtree search
              surface)
 find_package(yaml-cpp REQUIRED)

@@ -324,15 +324,21 @@ std::string SummaryTable(const RunResult& run) {
                 ratio(u.f1).c_str(), u.mean_error_m, u.p95_error_m);
   }
   if (run.methods.empty()) o << "(no perception methods)\n";
+  // Seed 000's measures (docs/crowd_flow.md): of the people in range and view, per frame.
   for (const MethodRun& m : run.methods) {
     if (!m.groups) continue;
     const scoring::CrowdSummary& c = m.crowd_summary;
-    o << Format("%-20s groups: detected %.1f%%, covered %.1f%% of %ld people-frames in view; "
-                "r(covered, truth) %.3f; ARI %.2f; false coverage %.1f%%; splits/merges %d "
-                "reported, %d true, %d found\n",
+    const bool flow = std::any_of(m.outputs.begin(), m.outputs.end(),
+                                  [](const auto& out) { return !out.flow.empty(); });
+    o << Format("%-20s detected %.1f%%, covered %.1f%% of %ld people-frames in view; "
+                "r(covered, truth) %.3f",
                 m.name.c_str(), 100 * c.detected_share, 100 * c.covered_share, c.people,
-                c.covered_vs_truth_r, c.mean_ari, 100 * c.false_coverage, c.changes.reported,
-                c.changes.truth, c.changes.truth_found);
+                c.covered_vs_truth_r);
+    if (flow)
+      o << Format("; ARI %.2f; false coverage %.1f%%; splits/merges %d reported, %d true, %d found",
+                  c.mean_ari, 100 * c.false_coverage, c.changes.reported, c.changes.truth,
+                  c.changes.truth_found);
+    o << "\n";
   }
   // Why depth is missing, largest share first (docs/sensor.md).
   std::vector<std::pair<double, std::string>> reasons;

@@ -7,8 +7,10 @@
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "apps/pictures.h"
+#include "perception/hog_people.h"
 #include "apps/report.h"
 #include "common/error.h"
 #include "common/files.h"
@@ -24,7 +26,8 @@ std::unique_ptr<perception::Method> MakeMethod(const std::string& name, const Sc
   if (name == "euclidean_clusters")
     return std::make_unique<perception::EuclideanClusters>(s.euclidean_clusters);
   if (name == "crowd_flow") return std::make_unique<crowdflow::CrowdFlowMethod>(s.crowd_flow);
-  CB_FAIL("unknown perception method '" << name << "' (allowed: euclidean_clusters, crowd_flow)");
+  if (name == "hog") return std::make_unique<perception::HogPeople>(perception::HogPeopleConfig{});
+  CB_FAIL("unknown perception method '" << name << "' (allowed: euclidean_clusters, crowd_flow, hog)");
 }
 
 void Progress(int done, int total, double elapsed_s) {
@@ -73,7 +76,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   std::vector<std::unique_ptr<perception::Method>> methods;
   for (const std::string& name : scenario.methods) {
     methods.push_back(MakeMethod(name, scenario));
-    run.methods.push_back({name, {}, {}, {}, name == "crowd_flow", {}, {}});
+    run.methods.push_back({name, {}, {}, {}, name == "crowd_flow" || name == "hog", {}, {}});
   }
   // Results go to a temporary folder beside the output and are renamed into place at the end.
   if (writing) staged.emplace(options.out_dir, options.force);
@@ -99,6 +102,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
 
   render::SensorFrame frames[2];
   render::TruthImages images;  // the segmentation, for the group methods' Detected measure
+  cv::VideoWriter video;       // crowd_flow's pictures, with --save-frames
   bool any_groups = false;
   for (const auto& m : run.methods) any_groups = any_groups || m.groups;
   const scoring::CrowdScoringConfig crowd_scoring = scenario.CrowdScoring();
@@ -157,16 +161,30 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
       WritePng(dir / (std::string(stem) + "_topdown.png"),
                DrawTopDown(scenario, truth, out, score));
       for (const MethodRun& m : run.methods) {
-        if (!m.groups) continue;
-        WritePng(dir / (std::string(stem) + "_flow.png"), DrawFlowOverlay(frame, m.outputs.back()));
-        WritePng(dir / (std::string(stem) + "_groups.png"),
-                 DrawGroupsTopDown(scenario, truth, m.outputs.back()));
+        if (!m.groups || m.name != "crowd_flow") continue;
+        const cv::Mat flow_img = DrawFlowOverlay(frame, m.outputs.back());
+        const cv::Mat groups_img = DrawGroupsTopDown(scenario, truth, m.outputs.back());
+        WritePng(dir / (std::string(stem) + "_flow.png"), flow_img);
+        WritePng(dir / (std::string(stem) + "_groups.png"), groups_img);
+        // The same two side by side as a video (OpenCV's own MJPEG writer: no codec needed).
+        cv::Mat side;
+        cv::resize(groups_img, side, {groups_img.cols * flow_img.rows / groups_img.rows, flow_img.rows});
+        cv::Mat both;
+        cv::hconcat(flow_img, side, both);
+        if (!video.isOpened()) {
+          const fs::path path = dir.parent_path() / "crowd_flow.avi";
+          video.open(path.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                     scenario.frame_rate_hz, both.size());
+          CB_CHECK(video.isOpened(), "cannot write " << path.string());
+        }
+        video.write(both);
         break;
       }
     }
     run.truth.push_back(std::move(truth));
     if (options.progress) Progress(i + 1, run.frames, wall.ElapsedMs() / 1000.0);
   }
+  video.release();
   run.group_events = source.world().crowd().group_events();
   std::vector<scoring::ChangeEvent> true_changes;
   for (const crowds::GroupEvent& e : run.group_events)

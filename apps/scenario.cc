@@ -32,7 +32,7 @@ namespace crowdbench::apps {
 namespace {
 
 /// Perception methods a scenario may name. Add the name here when a method is added.
-constexpr std::array<std::string_view, 2> kMethodNames{"euclidean_clusters", "crowd_flow"};
+constexpr std::array<std::string_view, 3> kMethodNames{"euclidean_clusters", "crowd_flow", "hog"};
 constexpr std::array<std::pair<std::string_view, crowdflow::FlowAlgorithm>, 2> kFlowAlgorithms{{
     {"dis", crowdflow::FlowAlgorithm::kDis}, {"farneback", crowdflow::FlowAlgorithm::kFarneback}}};
 

@@ -17,6 +17,8 @@ struct Detection {
   double score = 1.0;                     ///< Confidence in [0, 1].
   double height_m = 0.0;                  ///< Top of the detection above the floor (m), if known.
   int points = 0;                         ///< Supporting 3D points, if point-based.
+  /// Image box (x0, y0, x1, y1, inclusive), for image-space detectors.
+  std::optional<Eigen::Vector4i> box_px;
 };
 
 struct Group {

@@ -76,13 +76,39 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
     const int a = agent_index.at<int32_t>(v, u);
     if (a >= 0 && a < n) ++votes[a][f.group];
   }
+  // Box detectors (no flow): a person is detected when a box matches theirs, IoU ≥ 0.5, one to
+  // one, greedily by IoU (the PASCAL VOC criterion).
+  std::vector<bool> box_hit(n, false);
+  if (out.flow.empty()) {
+    struct Pair { double iou; int agent, det; };
+    std::vector<Pair> pairs;
+    for (int a = 0; a < n; ++a) {
+      const sim::BoxPx& t = truth.agents[a].box;
+      if (!truth.agents[a].active || t.empty()) continue;
+      for (size_t d = 0; d < out.detections.size(); ++d) {
+        if (!out.detections[d].box_px) continue;
+        const Eigen::Vector4i& b = *out.detections[d].box_px;
+        const int ix = std::min(t.x1, b[2]) - std::max(t.x0, b[0]) + 1;
+        const int iy = std::min(t.y1, b[3]) - std::max(t.y0, b[1]) + 1;
+        if (ix <= 0 || iy <= 0) continue;
+        const double inter = static_cast<double>(ix) * iy;
+        const double uni = static_cast<double>(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) +
+                           static_cast<double>(b[2] - b[0] + 1) * (b[3] - b[1] + 1) - inter;
+        if (inter / uni >= 0.5) pairs.push_back({inter / uni, a, static_cast<int>(d)});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) { return x.iou > y.iou; });
+    std::vector<bool> used(out.detections.size(), false);
+    for (const Pair& p : pairs)
+      if (!box_hit[p.agent] && !used[p.det]) box_hit[p.agent] = used[p.det] = true;
+  }
   std::vector<int> method_label, truth_label;
   for (int a = 0; a < n; ++a) {
     const sim::AgentTruth& t = truth.agents[a];
     if (!t.active || t.unoccluded_px <= 0 || t.centroid_depth_m <= 0 ||
         t.centroid_depth_m > config.range_m)
       continue;
-    const bool detected = !votes[a].empty();
+    const bool detected = !votes[a].empty() || box_hit[a];
     bool covered = detected;
     for (size_t g = 0; g < out.regions.size() && !covered; ++g)
       if (out.regions[g].polygon_W.size() >= 3 && InsidePolygon(out.regions[g].polygon_W, t.p_W))
@@ -91,7 +117,7 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
     s.people += t.persons, s.band_people[band] += t.persons;
     if (detected) s.detected += t.persons, s.band_detected[band] += t.persons;
     if (covered) s.covered += t.persons, s.band_covered[band] += t.persons;
-    if (detected) {
+    if (!votes[a].empty()) {
       // The agent's group in the method: the one most of its vectors belong to.
       const auto best = std::max_element(votes[a].begin(), votes[a].end(),
                                          [](auto& x, auto& y) { return x.second < y.second; });

@@ -279,7 +279,7 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),
                   "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, kinect_v2, ideal)");
   EXPECT_CONTAINS(ErrorOf("perception: {methods: [hog]}\n"),
-                  "perception.methods[0]: unknown method \"hog\" (allowed: euclidean_clusters, crowd_flow)");
+                  "perception.methods[0]: unknown method \"hog\" (allowed: euclidean_clusters, crowd_flow, hog)");
   EXPECT_CONTAINS(ErrorOf("spawner: {count: 3, region_min_m: [0, 0], region_max_m: [1, 1]}\n"),
                   "t.yaml:1:10: spawner.min_leg_m: 2 (the default) is too long for the region: at most half its diagonal, 0.707 m");
   EXPECT_CONTAINS(ErrorOf("a: 1\n---\nb: 2\n"), "t.yaml:3:1: a scenario holds one YAML document");

@@ -79,6 +79,32 @@ TEST(CrowdScoreTest, DetectedCoveredBandsAndFalseCoverage) {
   EXPECT_TRUE(std::isnan(u.covered_vs_truth_r));  // no spread over two equal frames
 }
 
+// A box detector: detected when a box overlaps the person's visible box by IoU ≥ 0.5, one box
+// for one person.
+TEST(CrowdScoreTest, BoxDetectorsMatchByIntersectionOverUnion) {
+  sim::TruthFrame t;
+  t.agents = {Person(1, {2, 0}, -1), Person(2, {3, 0}, -1), Person(3, {4, 0}, -1)};
+  t.agents[0].box = {10, 10, 29, 49};   // 20 × 40
+  t.agents[1].box = {60, 10, 79, 49};
+  t.agents[2].box = {62, 12, 81, 51};   // nearly the same place as 2
+  perception::PerceptionOutput out;
+  perception::Detection a, b;
+  a.box_px = Eigen::Vector4i(12, 12, 31, 51);  // IoU with agent 1: 324 / 476 = 0.68
+  b.box_px = Eigen::Vector4i(61, 11, 80, 50);  // overlaps 2 and 3; only one of them is matched
+  out.detections = {a, b};
+  const CrowdFrameScore s = ScoreCrowdFrame(t, cv::Mat(100, 100, CV_32S, cv::Scalar(-1)), out, {});
+  EXPECT_EQ(s.people, 3);
+  EXPECT_EQ(s.detected, 2);
+  EXPECT_EQ(s.covered, 2);
+  perception::Detection c;
+  c.box_px = Eigen::Vector4i(10, 10, 29, 29);  // the top half of agent 1: IoU 0.5 exactly
+  out.detections = {c};
+  EXPECT_EQ(ScoreCrowdFrame(t, cv::Mat(100, 100, CV_32S, cv::Scalar(-1)), out, {}).detected, 1);
+  c.box_px = Eigen::Vector4i(10, 10, 29, 28);  // a row less: below the criterion
+  out.detections = {c};
+  EXPECT_EQ(ScoreCrowdFrame(t, cv::Mat(100, 100, CV_32S, cv::Scalar(-1)), out, {}).detected, 0);
+}
+
 TEST(CrowdScoreTest, SplitsAndMergesWithinOneSecond) {
   const std::vector<ChangeEvent> truth{{true, 5.0}, {false, 9.0}};
   const std::vector<ChangeEvent> reported{{true, 5.6}, {true, 9.2}, {false, 10.5}};
