@@ -71,7 +71,7 @@ crowd:
   warmup_s: 60           # the hall has filled and the density settled before the first frame
 
 perception:
-  methods: [euclidean_clusters]
+  methods: [crowd_flow, hog, euclidean_clusters]   # seed 000, its HOG baseline, seed 002
 
 scoring:
   match_radius_m: 0.5

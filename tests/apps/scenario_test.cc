@@ -278,8 +278,12 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
                   "agents[0].kind: unknown value \"robot\" (allowed: person, child, standing, wheelchair, push_wheelchair, crutches, walking_frame)");
   EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),
                   "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, kinect_v2, ideal)");
-  EXPECT_CONTAINS(ErrorOf("perception: {methods: [hog]}\n"),
-                  "perception.methods[0]: unknown method \"hog\" (allowed: euclidean_clusters, crowd_flow, hog)");
+  EXPECT_CONTAINS(ErrorOf("perception: {methods: [yolo]}\n"),
+                  "perception.methods[0]: unknown method \"yolo\" (allowed: euclidean_clusters, crowd_flow, hog)");
+  EXPECT_CONTAINS(ErrorOf("perception:\n  crowd_flow: {flow: lucas_kanade}\n"),
+                  "perception.crowd_flow.flow: unknown value \"lucas_kanade\" (allowed: dis, farneback)");
+  EXPECT_CONTAINS(ErrorOf("perception:\n  crowd_flow: {step_px: 0}\n"),
+                  "perception.crowd_flow.step_px: 0 is out of range [1, 64]");
   EXPECT_CONTAINS(ErrorOf("spawner: {count: 3, region_min_m: [0, 0], region_max_m: [1, 1]}\n"),
                   "t.yaml:1:10: spawner.min_leg_m: 2 (the default) is too long for the region: at most half its diagonal, 0.707 m");
   EXPECT_CONTAINS(ErrorOf("a: 1\n---\nb: 2\n"), "t.yaml:3:1: a scenario holds one YAML document");
