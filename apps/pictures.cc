@@ -271,6 +271,17 @@ cv::Mat DrawGroupsTopDown(const Scenario& s, const sim::TruthFrame& truth,
                           const perception::PerceptionOutput& out) {
   const MapFrame f = MapOf(s);
   cv::Mat img = DrawMapBase(s, f);
+  // The costmap's lethal cells (the occlusion polygons, rasterised) in dark red.
+  if (out.costmap) {
+    const perception::CostGrid& g = *out.costmap;
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        if (g.cost[static_cast<size_t>(y) * g.width + x] < 254) continue;
+        const Eigen::Vector2d a = g.origin_W + g.resolution_m * Eigen::Vector2d(x, y);
+        cv::rectangle(img, f(a), f(a + Eigen::Vector2d(g.resolution_m, g.resolution_m)),
+                      cv::Scalar(120, 120, 230), cv::FILLED);
+      }
+  }
   // Personal space: each level's hull filled lightly, higher levels darker; then the polygon.
   for (const perception::GroupRegion& r : out.regions) {
     const cv::Scalar c = GroupColour(r.group);

@@ -33,6 +33,9 @@ void CrowdFlowConfig::Validate() const {
   CB_CHECK(robot_height_m > min_height_m && min_height_m >= 0,
            "crowd_flow: 0 <= min_height_m < robot_height_m required");
   CB_CHECK(max_range_m > 0, "crowd_flow.max_range_m must be > 0");
+  CB_CHECK(costmap_resolution_m >= 0.01 && costmap_extent_m > 0 &&
+               costmap_extent_m / costmap_resolution_m <= 4000,
+           "crowd_flow: costmap_resolution_m >= 0.01 and at most 4000 cells across required");
   ground.Validate();
   dbscan.Validate();
   polygon.Validate();
@@ -133,6 +136,11 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
   const double yaw = std::atan2(axis_W.y(), axis_W.x());
   const Eigen::Vector2d sensor_W = current.X_WC.translation().head<2>();
   std::vector<GroupObservation> observations;
+  const double ext = config_.costmap_extent_m;
+  Costmap costmap = Costmap::Covering(sensor_W - Eigen::Vector2d(ext, ext),
+                                      sensor_W + Eigen::Vector2d(ext, ext), config_.costmap_resolution_m);
+  Costmap personal = Costmap::Covering(sensor_W - Eigen::Vector2d(ext, ext),
+                                       sensor_W + Eigen::Vector2d(ext, ext), config_.costmap_resolution_m);
   for (size_t g = 0; g < clusters.clusters.size(); ++g) {
     const FlowCluster& c = clusters.clusters[g];
     std::vector<Eigen::Vector2d> points;
@@ -140,10 +148,13 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
     observations.push_back({c.centroid_m, c.velocity_mps, points});
     perception::GroupRegion region;
     region.group = static_cast<int>(g);
-    if (auto poly = BuildOcclusionPolygon(points, sensor_W, yaw, config_.polygon))
+    if (auto poly = BuildOcclusionPolygon(points, sensor_W, yaw, config_.polygon)) {
       region.polygon_W = poly->polygon_m;
+      costmap.FillPolygon(poly->polygon_m, Costmap::kLethal);  // Alg. 2: lethal cells
+    }
     const GroupPersonalSpace space =
         BuildGroupPersonalSpaceFromPoints(points, c.velocity_mps, config_.personal_space);
+    RasterizePersonalSpace(space, config_.personal_space, &personal);  // Ch. 5: a cost layer
     region.levels = space.levels;
     region.personal_space_W = space.hulls_m;
     out.regions.push_back(std::move(region));
@@ -160,6 +171,14 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
     }
     out.groups.push_back(std::move(group));
   }
+  costmap.MaxWith(personal);
+  perception::CostGrid grid;
+  grid.origin_W = costmap.origin_m();
+  grid.resolution_m = costmap.resolution_m();
+  grid.width = costmap.width();
+  grid.height = costmap.height();
+  grid.cost = costmap.data();
+  out.costmap = std::move(grid);
   out.stage_ms["regions"] = sw.Lap();
 
   // Splits and merges across frames.

@@ -37,6 +37,9 @@ struct CrowdFlowConfig {
   double robot_height_m = 1.4;    ///< Points above it are removed (Alg. 1).
   double min_height_m = 0.05;     ///< Points on the floor carry no motion: removed too.
   double max_range_m = 6.0;       ///< Farther points are left out.
+  /// The costmap: `costmap_extent_m` ahead and to each side of the sensor, this resolution.
+  double costmap_resolution_m = 0.1;
+  double costmap_extent_m = 8.0;
   GroundPlaneAverageConfig ground;
   DbscanConfig dbscan;
   OcclusionPolygonConfig polygon;

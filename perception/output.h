@@ -3,6 +3,7 @@
 // and never sees the method's internals.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -53,6 +54,14 @@ struct GroupChange {
   std::vector<int> from_ids, to_ids;
 };
 
+/// A ground-plane cost grid in the world frame (ROS costmap_2d values: 0 free, 254 lethal).
+struct CostGrid {
+  Eigen::Vector2d origin_W{0, 0};  ///< Corner of cell (0, 0).
+  double resolution_m = 0.1;
+  int width = 0, height = 0;
+  std::vector<uint8_t> cost;       ///< Row-major, row = y cell.
+};
+
 struct PerceptionOutput {
   std::vector<Detection> detections;
   std::vector<Group> groups;
@@ -66,6 +75,8 @@ struct PerceptionOutput {
   std::vector<FlowSample> flow;
   std::vector<GroupRegion> regions;
   std::vector<GroupChange> group_changes;
+  /// Occlusion polygons as lethal cells, personal space as a cost layer below them.
+  std::optional<CostGrid> costmap;
 };
 
 }  // namespace crowdbench::perception

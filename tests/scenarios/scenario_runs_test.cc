@@ -1,5 +1,6 @@
 // Whole-bench scenario tests: scenario file → MuJoCo → EGL renders → Kinect model → perception
 // → scoring, on real renders.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -134,8 +135,13 @@ TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
     EXPECT_GE(c.covered_share, c.detected_share);
     EXPECT_GT(c.mean_ari, 0.5);
     EXPECT_LT(c.false_coverage, 0.8);
-    int frames_with_groups = 0;
-    for (const auto& out : r.methods[0].outputs) frames_with_groups += !out.groups.empty();
+    int frames_with_groups = 0, frames_with_lethal = 0;
+    for (const auto& out : r.methods[0].outputs) {
+      frames_with_groups += !out.groups.empty();
+      if (out.costmap)
+        frames_with_lethal += std::count(out.costmap->cost.begin(), out.costmap->cost.end(), 254) > 0;
+    }
+    EXPECT_EQ(frames_with_lethal, frames_with_groups);  // every group's polygon is in the costmap
     EXPECT_GE(frames_with_groups, 35);  // from when the group is within the 6 m range
   }
 }
