@@ -771,7 +771,8 @@ void ParsePerception(const Field& f, Scenario* sc) {
     const MapFields e(*cf, {"flow", "step_px", "lab_fill_radius_px", "robot_height_m",
                             "min_height_m", "max_range_m", "eps_distance_m", "eps_heading_deg",
                             "eps_speed_mps", "min_points", "min_speed_mps", "alpha_m",
-                            "extension_m"});
+                            "extension_m", "change_persistence_s", "costmap_resolution_m",
+                            "costmap_extent_m"});
     crowdflow::CrowdFlowConfig& c = sc->crowd_flow;
     if (auto ff = e.Get("flow")) c.flow = ToChoice(*ff, kFlowAlgorithms);
     Read(e, "step_px", &c.step_px, IntRange{1, 64});
@@ -788,6 +789,9 @@ void ParsePerception(const Field& f, Scenario* sc) {
     Read(e, "min_speed_mps", &c.dbscan.min_speed_mps, Closed(0, 5));
     Read(e, "alpha_m", &c.polygon.alpha_m, OpenClosed(0, 5));
     Read(e, "extension_m", &c.polygon.extension_m, Closed(0, 10));
+    Read(e, "change_persistence_s", &c.change_persistence_s, Closed(0, 60));
+    Read(e, "costmap_resolution_m", &c.costmap_resolution_m, Closed(0.01, 1));
+    Read(e, "costmap_extent_m", &c.costmap_extent_m, OpenClosed(0, 40));
     CheckLess(e, "min_height_m", c.min_height_m, "robot_height_m", c.robot_height_m);
   }
 }

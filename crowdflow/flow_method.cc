@@ -1,6 +1,8 @@
 #include "crowdflow/flow_method.h"
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
@@ -33,6 +35,7 @@ void CrowdFlowConfig::Validate() const {
   CB_CHECK(robot_height_m > min_height_m && min_height_m >= 0,
            "crowd_flow: 0 <= min_height_m < robot_height_m required");
   CB_CHECK(max_range_m > 0, "crowd_flow.max_range_m must be > 0");
+  CB_CHECK(change_persistence_s >= 0, "crowd_flow.change_persistence_s must be >= 0");
   CB_CHECK(costmap_resolution_m >= 0.01 && costmap_extent_m > 0 &&
                costmap_extent_m / costmap_resolution_m <= 4000,
            "crowd_flow: costmap_resolution_m >= 0.01 and at most 4000 cells across required");
@@ -184,11 +187,25 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
   // Splits and merges across frames.
   const GroupTrackerUpdate tracked = tracker_.Update(current.t_s, observations);
   for (size_t g = 0; g < out.groups.size(); ++g) out.groups[g].id = tracked.ids[g];
-  for (const GroupEvent& e : tracked.events) {
-    if (e.type != GroupEventType::kSplit && e.type != GroupEventType::kMerge) continue;
+  for (const GroupEvent& e : tracked.events)
+    if (e.type == GroupEventType::kSplit || e.type == GroupEventType::kMerge)
+      pending_changes_.push_back(e);
+  // Confirm the changes whose resulting groups have all lasted change_persistence_s; drop those
+  // where one of them has ended before.
+  const std::set<int> alive(tracked.ids.begin(), tracked.ids.end());
+  std::vector<GroupEvent> still_pending;
+  for (const GroupEvent& e : pending_changes_) {
+    const bool all_alive = std::all_of(e.to_ids.begin(), e.to_ids.end(),
+                                       [&](int id) { return alive.count(id) > 0; });
+    if (!all_alive) continue;
+    if (current.t_s - e.t_s + 1e-9 < config_.change_persistence_s) {
+      still_pending.push_back(e);
+      continue;
+    }
     out.group_changes.push_back({e.type == GroupEventType::kSplit ? "split" : "merge", e.t_s,
                                  e.from_ids, e.to_ids});
   }
+  pending_changes_ = std::move(still_pending);
   for (size_t i = 0; i < samples.size(); ++i) samples[i].group = clusters.labels[i];
   out.flow = std::move(samples);
   out.stage_ms["track"] = sw.Lap();

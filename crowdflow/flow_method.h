@@ -45,6 +45,9 @@ struct CrowdFlowConfig {
   OcclusionPolygonConfig polygon;
   PersonalSpaceConfig personal_space;
   GroupTrackerConfig tracker;
+  /// A split or merge is reported once the groups it made have lasted this long (the tracker's
+  /// raw events follow every frame-to-frame flicker of the clustering).
+  double change_persistence_s = 1.0;
 
   /// @throws Error naming the field when a value is out of range.
   void Validate() const;
@@ -63,6 +66,7 @@ class CrowdFlowMethod : public perception::Method {
   GroupTracker tracker_;
   cv::Ptr<cv::DISOpticalFlow> dis_;
   cv::Mat previous_grey_, previous_lab_;
+  std::vector<GroupEvent> pending_changes_;
   int previous_index_ = -1;
 };
 
