@@ -136,8 +136,8 @@ TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
     EXPECT_GT(c.mean_ari, 0.5);
     EXPECT_LT(c.false_coverage, 0.8);
     EXPECT_EQ(c.changes.truth, 0);
-    // The group holds together: at most one spurious split or merge outlasts a second (Farneback
-    // reports one where the third member drops behind the leading row; 4 s, 60 frames).
+    // The group holds together: at most one spurious split or merge outlasts a second (one of
+    // the two flows reports one over the 4 s).
     EXPECT_LE(c.changes.reported, 1);
     int frames_with_groups = 0, frames_with_lethal = 0;
     for (const auto& out : r.methods[0].outputs) {
