@@ -40,7 +40,12 @@ struct CrowdFlowConfig {
   /// The costmap: `costmap_extent_m` ahead and to each side of the sensor, this resolution.
   double costmap_resolution_m = 0.1;
   double costmap_extent_m = 8.0;
-  GroundPlaneAverageConfig ground;
+  /// Sec. 3.1: averaged over the first 10 valid estimates, refreshed every 30 frames (2 s at 15 Hz).
+  GroundPlaneAverageConfig ground = [] {
+    GroundPlaneAverageConfig g;
+    g.refresh_every_frames = 30;
+    return g;
+  }();
   DbscanConfig dbscan;
   OcclusionPolygonConfig polygon;
   PersonalSpaceConfig personal_space;
