@@ -36,27 +36,20 @@ double NormalQuantile(double p) {
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
 }
 
-// Standard normal quantiles at (i + 0.5) / 256: coarse draws for the integer pixel offsets of
-// the lateral noise and for 8-bit colour noise (1 KiB, stays in L1).
-// Standard normal quantiles at (i + 0.5) / 4096: the axial draws (16 KiB, stays in L1; tails to
-// ±3.5σ).
-const float* NormalTable12() {
+// Standard normal quantiles at (i + 0.5) / N, for table-driven Gaussian draws: N = 256 for the
+// integer pixel offsets of the lateral noise and 8-bit colour noise (1 KiB), 4096 for the v1
+// axial draws (16 KiB; tails to ±3.5σ), both staying in L1; 65536 for v2.
+template <int N>
+const float* QuantileTable() {
   static const std::vector<float> table = [] {
-    std::vector<float> t(4096);
-    for (int i = 0; i < 4096; ++i) t[i] = static_cast<float>(NormalQuantile((i + 0.5) / 4096.0));
+    std::vector<float> t(N);
+    for (int i = 0; i < N; ++i) t[i] = static_cast<float>(NormalQuantile((i + 0.5) / N));
     return t;
   }();
   return table.data();
 }
-
-const float* CoarseNormalTable() {
-  static const std::vector<float> table = [] {
-    std::vector<float> t(256);
-    for (int i = 0; i < 256; ++i) t[i] = static_cast<float>(NormalQuantile((i + 0.5) / 256.0));
-    return t;
-  }();
-  return table.data();
-}
+const float* CoarseNormalTable() { return QuantileTable<256>(); }
+const float* NormalTable12() { return QuantileTable<4096>(); }
 
 uint64_t RowSeed(uint64_t frame_seed, int row, uint64_t concern) {
   return frame_seed ^ Mix64(static_cast<uint64_t>(row) * 0x9E3779B97F4A7C15ull + concern);
@@ -217,14 +210,7 @@ DepthSensorConfig DepthSensorConfig::AllOff(DepthModel model) {
   return c;
 }
 
-const float* NormalQuantileTable() {
-  static const std::vector<float> table = [] {
-    std::vector<float> t(65536);
-    for (int i = 0; i < 65536; ++i) t[i] = static_cast<float>(NormalQuantile((i + 0.5) / 65536.0));
-    return t;
-  }();
-  return table.data();
-}
+const float* NormalQuantileTable() { return QuantileTable<65536>(); }
 
 DepthSensor::~DepthSensor() = default;
 
