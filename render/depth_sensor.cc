@@ -129,6 +129,21 @@ inline bool DarkDrop(float refl, float inv_z, float min_return, float u) {
   return ret <= min_return || u < (2.0f * min_return - ret) / min_return;
 }
 
+// The per-pixel thresholds both Kinect models share, as the loops use them.
+struct EffectLimits {
+  float zmin, zmax;    ///< 0 and "infinite" when the range is off
+  float jump_ratio;    ///< depth edge
+  float sin2_grazing;  ///< cos²θ below this is within the grazing limit of edge-on
+  float min_return;    ///< dark material
+};
+EffectLimits Limits(const RangeLimits& r, const EdgeConfig& e, const GrazingConfig& g,
+                    const DarkMaterialConfig& d) {
+  const double s = std::sin(g.limit_deg * M_PI / 180.0);
+  return {r.enabled ? static_cast<float>(r.min_m) : 0.0f,
+          r.enabled ? static_cast<float>(r.max_m) : 1e30f, static_cast<float>(e.jump_ratio),
+          static_cast<float>(s * s), static_cast<float>(d.min_return)};
+}
+
 void CheckRange(const RangeLimits& r, const char* model) {
   CB_CHECK(r.min_m >= 0 && r.max_m > r.min_m,
            "sensor." << model << ".range: must satisfy 0 <= min_m < max_m");
@@ -355,15 +370,13 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
   const cv::Mat& ideal = *in.ideal_depth_m;
   const KinectV1Config& k = config_.kinect_v1;
   const int w = ideal.cols, h = ideal.rows;
-  const float zmin = k.range.enabled ? static_cast<float>(k.range.min_m) : 0.0f;
-  const float zmax = k.range.enabled ? static_cast<float>(k.range.max_m) : 1e30f;
+  const EffectLimits lim = Limits(k.range, k.edge, k.grazing, k.dark_material);
+  const float zmin = lim.zmin, zmax = lim.zmax, jump = lim.jump_ratio;
+  const float sin2_limit = lim.sin2_grazing, min_return = lim.min_return;
   const float bf = static_cast<float>(k.baseline_m * intrinsics_.fx);
   const float inv_bf = 1.0f / bf;
   const float step = static_cast<float>(k.disparity_step_px);
   const float inv_step = 1.0f / step;
-  const float jump = static_cast<float>(k.edge.jump_ratio);
-  const float sin2_limit = static_cast<float>(std::pow(std::sin(k.grazing.limit_deg * M_PI / 180.0), 2));
-  const float min_return = static_cast<float>(k.dark_material.min_return);
   const bool reduce = k.quantisation && k.noise_includes_quantisation;
   const bool need_angle = k.grazing.enabled || k.axial_noise || k.lateral_noise;
   const bool dark = k.dark_material.enabled && in.ir_reflectance;
@@ -506,11 +519,9 @@ void DepthSensor::ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv:
   const cv::Mat& ideal = *in.ideal_depth_m;
   const KinectV2Config& k = config_.kinect_v2;
   const int w = ideal.cols, h = ideal.rows;
-  const float zmin = k.range.enabled ? static_cast<float>(k.range.min_m) : 0.0f;
-  const float zmax = k.range.enabled ? static_cast<float>(k.range.max_m) : 1e30f;
-  const float jump = static_cast<float>(k.edge.jump_ratio);
-  const float sin2_limit = static_cast<float>(std::pow(std::sin(k.grazing.limit_deg * M_PI / 180.0), 2));
-  const float min_return = static_cast<float>(k.dark_material.min_return);
+  const EffectLimits lim = Limits(k.range, k.edge, k.grazing, k.dark_material);
+  const float zmin = lim.zmin, zmax = lim.zmax, jump = lim.jump_ratio;
+  const float sin2_limit = lim.sin2_grazing, min_return = lim.min_return;
   const float dropout = k.dropout.enabled ? static_cast<float>(k.dropout.probability) : -1.0f;
   const float out_step = static_cast<float>(k.output_step_m);
   const float inv_out_step = out_step > 0 ? 1.0f / out_step : 0.0f;
