@@ -5,12 +5,31 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace crowdbench {
 
 class Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// An error about one entry of a configuration, named structurally by its key path relative to
+/// the configuration that was checked ("events[3]", "groups[1].agents", "flows[0].source").
+/// The scenario reader puts the entry's file position in front of the message from `key_path`;
+/// nobody parses the text. what() is "KEY_PATH: MESSAGE" for callers that only print it.
+class ConfigError : public Error {
+ public:
+  ConfigError(std::string key_path, std::string message)
+      : Error(key_path.empty() ? message : key_path + ": " + message),
+        key_path_(std::move(key_path)),
+        message_(std::move(message)) {}
+  const std::string& key_path() const { return key_path_; }
+  /// The message without the key path.
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string key_path_, message_;
 };
 
 namespace internal {
@@ -35,3 +54,17 @@ void InstallMujocoErrorHandlers();
   } while (false)
 
 #define CB_FAIL(msg) CB_CHECK(false, msg)
+
+/// Throws crowdbench::ConfigError about the entry at `key_path` unless `cond` holds:
+///   CB_CHECK_KEY(g.agent_ids.size() >= 2, "groups[" << i << "]", "needs at least two agents");
+#define CB_CHECK_KEY(cond, key_path, msg)                                          \
+  do {                                                                             \
+    if (!(cond)) {                                                                 \
+      std::ostringstream cb_key_stream_, cb_msg_stream_;                           \
+      cb_key_stream_ << key_path;                                                  \
+      cb_msg_stream_ << msg;                                                       \
+      throw ::crowdbench::ConfigError(cb_key_stream_.str(), cb_msg_stream_.str()); \
+    }                                                                              \
+  } while (false)
+
+#define CB_FAIL_KEY(key_path, msg) CB_CHECK_KEY(false, key_path, msg)
