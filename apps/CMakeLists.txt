@@ -5,7 +5,7 @@ file(READ ${default_yaml} CROWDBENCH_DEFAULT_SCENARIO_YAML)
 configure_file(default_scenario.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.inc @ONLY)
 
 crowdbench_add_library(apps
-  SOURCES scenario.cc runner.cc report.cc pictures.cc gallery.cc sensor_check.cc step_sweep.cc
+  SOURCES scenario.cc schema_doc.cc runner.cc report.cc pictures.cc gallery.cc sensor_check.cc step_sweep.cc
   PUBLIC_DEPS crowdbench::scoring crowdbench::crowdflow crowdbench::perception crowdbench::render crowdbench::sim
               crowdbench::crowds yaml-cpp nlohmann_json::nlohmann_json)
 target_include_directories(crowdbench_apps PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

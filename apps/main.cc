@@ -18,6 +18,7 @@
 #include "apps/report.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
+#include "apps/schema_doc.h"
 #include "apps/sensor_check.h"
 #include "apps/step_sweep.h"
 #include "common/error.h"
@@ -83,6 +84,14 @@ int main(int argc, char** argv) {
   CLI::App* validate = app.add_subcommand("validate", "Check a scenario file without running it");
   validate->add_option("scenario", validate_path, "Scenario YAML")->required();
 
+  std::string schema_update;
+  bool schema_csv = false;
+  CLI::App* schema = app.add_subcommand(
+      "schema", "Every scenario key with its type, unit, range, default and meaning");
+  schema->add_flag("--csv", schema_csv, "As CSV (default: Markdown tables)");
+  schema->add_option("--update", schema_update,
+                     "Regenerate the schema blocks of this Markdown file (docs/scenario.md)");
+
   std::string gallery_dir;
   CLI::App* gallery = app.add_subcommand(
       "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
@@ -128,6 +137,32 @@ int main(int argc, char** argv) {
       std::printf("%s: valid (%s, %s, %d frames at %g Hz)\n", validate_path.c_str(),
                   l.scenario.name.c_str(), l.scenario.AgentsText().c_str(),
                   l.scenario.frame_count(), l.scenario.frame_rate_hz);
+      return 0;
+    }
+    if (*schema) {
+      const std::vector<cb::config::SchemaRow> rows = cb::apps::ScenarioSchema();
+      if (!schema_update.empty()) {
+        const std::string before = cb::ReadFile(schema_update);
+        const std::string after = cb::apps::UpdateSchemaBlocks(before, rows);
+        for (const std::string& s : cb::apps::SectionsWithoutBlock(after, rows))
+          std::fprintf(stderr, "schema: no block lists %s\n", s.empty() ? "the top level" : s.c_str());
+        if (after != before) cb::WriteFileAtomic(schema_update, after);
+        std::printf("%s: %s\n", schema_update.c_str(), after != before ? "updated" : "up to date");
+        return 0;
+      }
+      if (schema_csv) {
+        std::printf("path,type,unit,range,default,meaning\n");
+        auto q = [](const std::string& v) {
+          std::string o = "\"";
+          for (char c : v) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+          return o + "\"";
+        };
+        for (const auto& r : rows)
+          std::printf("%s,%s,%s,%s,%s,%s\n", q(r.Path()).c_str(), q(r.type).c_str(), q(r.unit).c_str(),
+                      q(r.range).c_str(), q(r.default_value).c_str(), q(r.meaning).c_str());
+        return 0;
+      }
+      std::fputs(cb::config::SchemaMarkdown(rows).c_str(), stdout);
       return 0;
     }
     if (*gallery) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config_schema.h"
 #include "crowds/spawner.h"
 #include "crowdflow/flow_method.h"
 #include "perception/euclidean_clusters.h"
@@ -50,6 +51,10 @@ struct Scenario {
 /// Parses scenario YAML. `source` names the text in messages (a path or "<built-in default>").
 /// @throws Error with file, line, key path and the allowed values.
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source);
+
+/// Every key of a scenario file with its type, unit, range, default and meaning (the reference
+/// tables of docs/scenario.md are made from it: `crowdbench schema`).
+std::vector<config::SchemaRow> ScenarioSchema();
 
 /// Reads and parses a file. @throws Error "cannot read FILE: …" when it is missing.
 Scenario LoadScenarioFile(const std::filesystem::path& path);

@@ -33,11 +33,10 @@ sim::WorldConfig CalibrationWorld(DepthModel model, const std::string& targets) 
   c.camera.height_m = kCameraHeight_m;
   c.camera.yaw_deg = 0;
   c.camera.pitch_deg = 0;
-  if (model == DepthModel::kKinectV2) {
-    c.camera.width_px = 512;
-    c.camera.height_px = 424;
-    c.camera.fovy_deg = 2.0 * std::atan(212.0 / 365.5) * 180.0 / M_PI;
-  }
+  const render::ImageFormat image = render::DepthImageFormat(model);
+  c.camera.width_px = image.width_px;
+  c.camera.height_px = image.height_px;
+  c.camera.fovy_deg = image.fovy_deg;
   c.extra_worldbody = targets;
   return c;
 }

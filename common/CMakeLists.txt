@@ -1,3 +1,3 @@
 crowdbench_add_library(common
-  SOURCES error.cc files.cc
-  PUBLIC_DEPS mujoco::mujoco)
+  SOURCES error.cc files.cc config.cc config_yaml.cc config_schema.cc
+  PUBLIC_DEPS mujoco::mujoco yaml-cpp Eigen3::Eigen)

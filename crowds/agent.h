@@ -3,11 +3,15 @@
 // (AgentState). Frame: world W, z up, positions on the floor plane in metres.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
+
+#include "common/config.h"
 
 namespace crowdbench::crowds {
 
@@ -25,17 +29,30 @@ enum class AgentKind {
 };
 inline constexpr int kAgentKindCount = 7;
 
+/// The kinds by their names in a scenario, in AgentKind order.
+inline constexpr std::array<std::pair<std::string_view, AgentKind>, kAgentKindCount> kKindNames{{
+    {"person", AgentKind::kPerson},
+    {"child", AgentKind::kChild},
+    {"standing", AgentKind::kStanding},
+    {"wheelchair", AgentKind::kWheelchair},
+    {"push_wheelchair", AgentKind::kPushWheelchair},
+    {"crutches", AgentKind::kCrutches},
+    {"walking_frame", AgentKind::kWalkingFrame},
+}};
 std::string_view KindName(AgentKind kind);
-/// @return the kind called `name`, or nullopt.
-std::optional<AgentKind> KindFromName(std::string_view name);
-/// All kind names, for error messages ("person, child, …").
-std::string AllKindNames();
+
+/// Share of each kind, indexed by AgentKind, as a map `kind: weight` (absent kinds weigh 0).
+/// `allow_standing`: whether the standing kind may be given (flows release walkers only).
+void VisitKindWeights(config::Archive& a, const config::Key& k,
+                      std::array<double, kAgentKindCount>* weights, bool allow_standing);
 
 /// What an agent does when it reaches the end of its path (kLeave: it leaves the scene there;
 /// social-force agents only).
 enum class PathEnd { kStop, kLoop, kBounce, kLeave };
 std::string_view PathEndName(PathEnd end);
-std::optional<PathEnd> PathEndFromName(std::string_view name);
+inline constexpr std::array<std::pair<std::string_view, PathEnd>, 4> kPathEndNames{{
+    {"stop", PathEnd::kStop}, {"loop", PathEnd::kLoop}, {"bounce", PathEnd::kBounce},
+    {"leave", PathEnd::kLeave}}};
 
 /// Clothing and skin colours, linear RGB in [0, 1]. `pattern` 0 = plain; 1 = checks;
 /// 2 = speckle (textured clothing gives optical flow something to hold on to).
@@ -46,12 +63,30 @@ struct Appearance {
   Eigen::Vector3f hair_rgb{0.12f, 0.08f, 0.05f};
   int pattern = 0;
 };
+/// Clothing patterns by their names in a scenario (Appearance::pattern).
+inline constexpr std::array<std::pair<std::string_view, int>, 3> kPatternNames{{
+    {"plain", 0}, {"checks", 1}, {"speckle", 2}}};
+
+/// Colours a scenario fixes for one agent; the rest are drawn from the seed.
+struct AppearanceOverride {
+  std::optional<Eigen::Vector3f> shirt_rgb, trousers_rgb, skin_rgb, hair_rgb;
+  std::optional<int> pattern;
+  void ApplyTo(Appearance* look) const;
+  void Serialize(config::Archive& a);
+};
 
 /// Who moves the agent: its exact polyline (scripted), the social force model walking its
 /// path as a route of waypoints, or a flow (a pooled body, inactive until a flow fills it).
 enum class Motion { kScripted, kSocialForce, kPool };
 std::string_view MotionName(Motion motion);
-std::optional<Motion> MotionFromName(std::string_view name);
+/// The motions a scenario may ask for (pooled bodies come from flows, never from the file).
+inline constexpr std::array<std::pair<std::string_view, Motion>, 2> kMotionNames{{
+    {"scripted", Motion::kScripted}, {"social_force", Motion::kSocialForce}}};
+
+/// Agent ids (and spawner.first_id) lie in [0, kMaxAgentId].
+inline constexpr int kMaxAgentId = 1000000000;
+/// Consecutive path points closer than this (m) repeat each other.
+inline constexpr double kSamePoint_m = 1e-6;
 
 struct AgentSpec {
   int id = 0;  ///< Unique, ≥ 0; the id in the ground truth (pooled bodies: of the body only).
@@ -68,6 +103,12 @@ struct AgentSpec {
   double second_height_m = 1.70;
   Appearance appearance;
   Appearance second_appearance;  ///< push_wheelchair: the seated person.
+  /// What the scenario fixed of `appearance`; the rest is drawn from the seed.
+  AppearanceOverride appearance_given;
+
+  /// The keys of one entry of a scenario's `agents` (its id defaults to the list position + 1,
+  /// set by the caller; its height to the kind's mean stature).
+  void Serialize(config::Archive& a);
 };
 
 /// An agent at one instant, from the motion model (exact: never differentiated from noisy data).

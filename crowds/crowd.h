@@ -64,6 +64,8 @@ struct SocialForceParams {
   double keep_right_mps2 = 0.4;
   /// Ignore neighbours whose potential is below this share of V⁰ (sets the search radius).
   double potential_cutoff = 0.01;
+
+  void Serialize(config::Archive& a);
 };
 
 /// A polygon on the floor (counter-clockwise or clockwise, ≥ 3 vertices).
@@ -98,6 +100,10 @@ struct FlowSpec {
   /// Bodies kept for this flow (the scene has a fixed set of bodies; a body whose agent left
   /// through the sink returns to the pool). Arrivals wait while none of the kind is free.
   int capacity = 40;
+
+  /// The keys of a scenario's flow but its regions (`source`, `sink`: the scenario draws them
+  /// from the hall and the sensor).
+  void Serialize(config::Archive& a);
 };
 
 /// Holds the density of persons (push_wheelchair counts 2) in `region` at `target_ppm2` by
@@ -112,11 +118,19 @@ struct DensityControl {
   /// target_ppm2 when given.
   std::vector<std::pair<double, double>> schedule;
   double TargetAt(double t_s) const;
+
+  /// The keys of a scenario's density region but the region itself (see FlowSpec).
+  void Serialize(config::Archive& a);
 };
+
+/// Scenario group ids; flows number their groups from CrowdConfig::first_flow_group_id.
+inline constexpr config::IntRange kGroupIds{0, 9999};
 
 struct GroupSpec {
   int id = 0;                  ///< ≥ 0; flows number their groups from CrowdConfig::first_flow_group_id.
   std::vector<int> agent_ids;  ///< ≥ 2 social-force agents; they take the first one's route.
+
+  void Serialize(config::Archive& a);
 };
 
 /// Scripted events of the scenario file.
@@ -129,6 +143,9 @@ struct CrowdEvent {
   std::vector<int> agent_ids;  ///< split: who leaves; stop/join: the agent (one id)
   std::vector<Eigen::Vector2d> route_m;  ///< split: the new group's route (empty: keep)
   double duration_s = 0.0; ///< stop: how long (0 = for good)
+
+  /// The keys of one entry of a scenario's `events`: time_s, type and the keys of the type.
+  void Serialize(config::Archive& a);
 };
 
 /// A change of group membership, for scoring group methods.
@@ -164,6 +181,10 @@ struct CrowdConfig {
   int projection_iterations = 10;
   int first_arrival_id = 100000;   ///< Ids of people arriving from flows.
   int first_flow_group_id = 10000; ///< Group ids of parties arriving from flows.
+
+  /// The keys of a scenario's `crowd` section (groups, events, flows and density are lists of
+  /// their own at the scenario's top level).
+  void Serialize(config::Archive& a);
 };
 
 /// Overlap of footprints at one instant (after the step's contact projection).

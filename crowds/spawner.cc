@@ -44,15 +44,44 @@ Appearance RandomAppearance(Rng& rng) {
   return a;
 }
 
+void SpawnerConfig::Serialize(config::Archive& a) {
+  a.Visit({"count", "agents to place"}, &count, config::IntRange{0, kMaxSpawnedAgents});
+  a.Visit({"region_min_m", "corner of the region with the smallest x and y"}, &region_min_m);
+  a.Visit({"region_max_m", "the opposite corner"}, &region_max_m);
+  a.Visit({"speed_mean_mps", "adults' mean speed (Weidmann 1993)"}, &speed_mean_mps,
+          config::Closed(0, 3));
+  a.Visit({"speed_sd_mps", "its standard deviation"}, &speed_sd_mps, config::Closed(0, 1));
+  a.Visit({"height_mean_m", "adults' mean stature"}, &height_mean_m, config::Closed(0.8, 2.3));
+  a.Visit({"height_sd_m", "its standard deviation"}, &height_sd_m, config::Closed(0, 0.5));
+  a.Visit({"min_leg_m", "shortest distance between a walker's two turning points"}, &min_leg_m,
+          config::Closed(0, 100));
+  a.Visit({"first_id", "ids of spawned agents start here"}, &first_id,
+          config::IntRange{0, kMaxAgentId});
+  config::VisitEnum<Motion>(a, {"motion", "scripted back-and-forth walks, or social force"},
+                            &motion, kMotionNames);
+  VisitKindWeights(a, {"kinds", "share of each kind"}, &kind_weights, true);
+  const Eigen::Vector2d size = region_max_m - region_min_m;
+  auto xy = [](const Eigen::Vector2d& v) {
+    return "[" + config::Num(v.x()) + ", " + config::Num(v.y()) + "]";
+  };
+  if (!(size.x() > 0 && size.y() > 0)) {
+    a.Check(false, a.Given("region_max_m") || !a.Given("region_min_m") ? "region_max_m" : "region_min_m",
+            "region_max_m must exceed region_min_m in x and y (region_min_m " + xy(region_min_m) +
+                ", region_max_m " + xy(region_max_m) + ")");
+    return;
+  }
+  const double longest = kMinLegFraction * size.norm();
+  a.Check(min_leg_m <= longest, "min_leg_m",
+          config::Num(min_leg_m) + (a.Given("min_leg_m") ? "" : " (the default)") +
+              " is too long for the region: at most half its diagonal, " +
+              config::Num(std::floor(longest * 1000) / 1000) + " m");
+}
+
 std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& c, uint64_t seed) {
-  CB_CHECK(c.count >= 0, "spawner.count must be >= 0");
+  config::ValidateOrThrow(c);
   const Eigen::Vector2d size = c.region_max_m - c.region_min_m;
-  CB_CHECK(size.x() > 0 && size.y() > 0, "spawner.region_m: max must exceed min in x and y");
-  CB_CHECK(size.norm() > c.min_leg_m, "spawner.region_m is too small for walks of "
-                                          << c.min_leg_m << " m");
   double total = 0.0;
   for (double w : c.kind_weights) total += w;
-  CB_CHECK(total > 0.0, "spawner.kinds needs a positive weight");
   Rng rng(seed);
   std::vector<AgentSpec> out;
   for (int i = 0; i < c.count; ++i) {

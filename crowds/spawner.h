@@ -29,7 +29,15 @@ struct SpawnerConfig {
   /// Share of each kind (AgentKind order); person only by default. Kinds other than person
   /// take their speed and stature from crowds/kinds.h.
   std::array<double, kAgentKindCount> kind_weights{1, 0, 0, 0, 0, 0, 0};
+
+  void Serialize(config::Archive& a);
 };
+
+/// spawner.min_leg_m ≤ this × region diagonal: from the region's centre no point is farther
+/// than half the diagonal, so a longer leg could never be drawn from there.
+inline constexpr double kMinLegFraction = 0.5;
+/// The most agents a spawner places.
+inline constexpr int kMaxSpawnedAgents = 2000;
 
 /// Agents walking back and forth between two random points of the region.
 /// Adults' speeds are clamped to [0.5, 2.0] m/s and heights to [1.45, 2.0] m.

@@ -8,6 +8,7 @@
 #include "common/error.h"
 #include "common/parallel.h"
 #include "common/rng.h"
+#include "sim/world.h"
 
 namespace crowdbench::render {
 namespace {
@@ -144,17 +145,16 @@ EffectLimits Limits(const RangeLimits& r, const EdgeConfig& e, const GrazingConf
           static_cast<float>(s * s), static_cast<float>(d.min_return)};
 }
 
-void CheckRange(const RangeLimits& r, const char* model) {
-  CB_CHECK(r.min_m >= 0 && r.max_m > r.min_m,
-           "sensor." << model << ".range: must satisfy 0 <= min_m < max_m");
-}
-
-void CheckEdge(const EdgeConfig& e, const char* model) {
-  CB_CHECK(e.radius_px >= 1 && e.radius_px <= 5 && e.jump_ratio > 0,
-           "sensor." << model << ".edge: radius_px in [1, 5] and jump_ratio > 0 required");
-}
-
 }  // namespace
+
+ImageFormat DepthImageFormat(DepthModel model) {
+  if (model == DepthModel::kKinectV2) {
+    constexpr double kFocal_px = 365.5;
+    return {512, 424, 2.0 * std::atan(212.0 / kFocal_px) * 180.0 / M_PI};
+  }
+  const sim::CameraMount kinect_v1;  // the mount's defaults are the Kinect v1's image
+  return {kinect_v1.width_px, kinect_v1.height_px, kinect_v1.fovy_deg};
+}
 
 const char* InvalidReasonName(InvalidReason reason) {
   switch (reason) {
@@ -231,23 +231,8 @@ DepthSensor::~DepthSensor() = default;
 
 DepthSensor::DepthSensor(const DepthSensorConfig& config, const Intrinsics& intrinsics)
     : config_(config), intrinsics_(intrinsics), incidence_(std::make_unique<Incidence>(intrinsics)) {
+  config::ValidateOrThrow(config_);
   const KinectV1Config& k1 = config_.kinect_v1;
-  const KinectV2Config& k2 = config_.kinect_v2;
-  CheckRange(k1.range, "kinect_v1");
-  CheckRange(k2.range, "kinect_v2");
-  CheckEdge(k1.edge, "kinect_v1");
-  CheckEdge(k2.edge, "kinect_v2");
-  CB_CHECK(k1.baseline_m > 0 && k1.disparity_step_px > 0,
-           "sensor.kinect_v1: baseline_m and disparity_step_px must be > 0");
-  CB_CHECK(k2.filtered_share >= 0 && k2.filtered_share <= 1 && k2.output_step_m >= 0,
-           "sensor.kinect_v2: filtered_share in [0, 1] and output_step_m >= 0 required");
-  for (const GrazingConfig* g : {&k1.grazing, &k2.grazing})
-    CB_CHECK(g->limit_deg > 0 && g->limit_deg < 90, "sensor: grazing.limit_deg must lie in (0, 90)");
-  for (const DropoutConfig* d : {&k1.dropout, &k2.dropout})
-    CB_CHECK(d->probability >= 0 && d->probability <= 1,
-             "sensor: dropout.probability must lie in [0, 1]");
-  CB_CHECK(config_.color.exposure_s >= 0 && config_.color.blur_taps >= 2,
-           "sensor.color: exposure_s >= 0 and blur_taps >= 2 required");
   if (config_.model == DepthModel::kKinectV1) {
     // Tables for the per-pixel loop, indexed by disparity in whole steps n (d = n · step): the
     // axial σ in disparity below 60° (reduced by the lattice's variance when so configured) and

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config.h"
 #include "render/intrinsics.h"
 
 namespace crowdbench::render {
@@ -47,11 +48,34 @@ cv::Vec3b InvalidReasonColor(InvalidReason reason);
 
 enum class DepthModel { kIdeal, kKinectV1, kKinectV2 };
 const char* DepthModelName(DepthModel model);
+/// The models by their names in a scenario.
+inline constexpr std::array<std::pair<std::string_view, DepthModel>, 3> kDepthModelNames{{
+    {"kinect_v1", DepthModel::kKinectV1},
+    {"kinect_v2", DepthModel::kKinectV2},
+    {"ideal", DepthModel::kIdeal},
+}};
+
+/// The image a model's depth camera delivers: the Kinect v1 (and ideal) 640 × 480 at
+/// fy ≈ 571 px; the Kinect v2's time-of-flight camera 512 × 424 at fx = fy ≈ 365.5 px
+/// (≈ 70.6° × 60°).
+struct ImageFormat {
+  int width_px;
+  int height_px;
+  double fovy_deg;
+};
+ImageFormat DepthImageFormat(DepthModel model);
 
 struct RangeLimits {
   bool enabled = true;
   double min_m = 0.5;
   double max_m = 6.0;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"enabled", "invalid outside the range"}, &enabled);
+    a.Visit({"min_m", "nearest measurable depth"}, &min_m, config::Closed(0, 10));
+    a.Visit({"max_m", "farthest measurable depth"}, &max_m, config::OpenClosed(0, 20));
+    a.CheckLess("min_m", min_m, "max_m", max_m);
+  }
 };
 
 /// Depth discontinuities: a pixel whose neighbours within radius_px differ from its own ideal
@@ -60,12 +84,24 @@ struct EdgeConfig {
   bool enabled = true;
   int radius_px = 1;
   double jump_ratio = 0.05;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"enabled", "invalid at depth discontinuities"}, &enabled);
+    a.Visit({"radius_px", "neighbourhood radius"}, &radius_px, config::IntRange{1, 5});
+    a.Visit({"jump_ratio", "a neighbour differing by more than this share of the depth"},
+            &jump_ratio, config::OpenClosed(0, 1));
+  }
 };
 
 /// Surfaces seen within limit_deg of edge-on (ICL-NUIM drops within 8° of grazing).
 struct GrazingConfig {
   bool enabled = true;
   double limit_deg = 8.0;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"enabled", "invalid on surfaces seen nearly edge-on"}, &enabled);
+    a.Visit({"limit_deg", "within this angle of edge-on"}, &limit_deg, config::Open(0, 90));
+  }
 };
 
 /// IR return = reflectance × (1 m / z)²; below min_return always invalid, above 2 × min_return
@@ -73,11 +109,22 @@ struct GrazingConfig {
 struct DarkMaterialConfig {
   bool enabled = true;
   double min_return = 0.001;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"enabled", "invalid where too little IR comes back"}, &enabled);
+    a.Visit({"min_return", "reflectance / z^2 below which a pixel is always lost"}, &min_return,
+            config::Closed(0, 1));
+  }
 };
 
 struct DropoutConfig {
   bool enabled = false;
   double probability = 0.002;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"enabled", "random speckle dropouts"}, &enabled);
+    a.Visit({"probability", "share of valid pixels lost"}, &probability, config::Closed(0, 1));
+  }
 };
 
 struct KinectV1Config {
@@ -97,6 +144,25 @@ struct KinectV1Config {
   GrazingConfig grazing;
   DarkMaterialConfig dark_material;
   DropoutConfig dropout;
+
+  void Serialize(config::Archive& a) {
+    config::VisitStruct(a, {"range", "range limits (render_kinect's 0.5-6 m)"}, &range);
+    a.Visit({"baseline_m", "projector offset along the camera's x axis"}, &baseline_m,
+            config::OpenClosed(0, 1));
+    a.Visit({"disparity_step_px", "sub-pixel disparity step"}, &disparity_step_px,
+            config::OpenClosed(0, 4));
+    a.Visit({"axial_noise", "Nguyen 2012 axial noise with its angle term"}, &axial_noise);
+    a.Visit({"noise_includes_quantisation", "the Gaussian term less the lattice's variance"},
+            &noise_includes_quantisation);
+    a.Visit({"lateral_noise", "Nguyen 2012 lateral noise"}, &lateral_noise);
+    a.Visit({"quantisation", "disparity lattice"}, &quantisation);
+    a.Visit({"projector_shadow", "invalid where the IR projector cannot light the point"},
+            &projector_shadow);
+    config::VisitStruct(a, {"edge", "depth discontinuities"}, &edge);
+    config::VisitStruct(a, {"grazing", "grazing angles"}, &grazing);
+    config::VisitStruct(a, {"dark_material", "IR-dark materials"}, &dark_material);
+    config::VisitStruct(a, {"dropout", "speckle dropouts"}, &dropout);
+  }
 };
 
 struct KinectV2Config {
@@ -112,6 +178,20 @@ struct KinectV2Config {
   GrazingConfig grazing;
   DarkMaterialConfig dark_material{true, 0.0005};
   DropoutConfig dropout;
+
+  void Serialize(config::Archive& a) {
+    config::VisitStruct(a, {"range", "range limits"}, &range);
+    a.Visit({"axial_noise", "Fankhauser 2015 axial noise with its angle term"}, &axial_noise);
+    a.Visit({"flying_pixels", "edge pixels between the two surfaces"}, &flying_pixels);
+    a.Visit({"filtered_share", "share of flying pixels the driver removes"}, &filtered_share,
+            config::Closed(0, 1));
+    config::VisitStruct(a, {"edge", "depth discontinuities"}, &edge);
+    a.Visit({"output_step_m", "output depth step (0: off)"}, &output_step_m,
+            config::Closed(0, 0.1));
+    config::VisitStruct(a, {"grazing", "grazing angles"}, &grazing);
+    config::VisitStruct(a, {"dark_material", "IR-dark materials"}, &dark_material);
+    config::VisitStruct(a, {"dropout", "speckle dropouts"}, &dropout);
+  }
 };
 
 /// Colour noise after ICL-NUIM: I' = I + √I σ_s N + σ_c N per channel on [0, 1]; and motion blur
@@ -123,6 +203,17 @@ struct ColorNoiseConfig {
   bool motion_blur = false;
   double exposure_s = 0.03;
   int blur_taps = 7;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"noise", "ICL-NUIM shot and read noise"}, &enabled);
+    a.Visit({"shot_rgb", "shot noise sigma per channel"}, &shot_rgb, config::Closed(0, 0.5),
+            "[r, g, b]");
+    a.Visit({"read_rgb", "read noise sigma per channel"}, &read_rgb, config::Closed(0, 0.5),
+            "[r, g, b]");
+    a.Visit({"motion_blur", "blur along each pixel's image motion"}, &motion_blur);
+    a.Visit({"exposure_s", "exposure time of the blur"}, &exposure_s, config::Closed(0, 0.2));
+    a.Visit({"blur_taps", "samples along the motion"}, &blur_taps, config::IntRange{2, 32});
+  }
 };
 
 struct DepthSensorConfig {
@@ -130,7 +221,16 @@ struct DepthSensorConfig {
   KinectV1Config kinect_v1;
   KinectV2Config kinect_v2;
   ColorNoiseConfig color;
-  uint64_t seed = 1;  ///< The "sensor" stream seed.
+  uint64_t seed = 1;  ///< The "sensor" stream seed (derived, not a key: see the scenario).
+
+  /// The keys model, kinect_v1, kinect_v2 and color.
+  void Serialize(config::Archive& a) {
+    config::VisitEnum<DepthModel>(a, {"model", "depth model (ideal: every effect off)"}, &model,
+                                  kDepthModelNames);
+    config::VisitStruct(a, {"kinect_v1", "structured-light model"}, &kinect_v1);
+    config::VisitStruct(a, {"kinect_v2", "time-of-flight model"}, &kinect_v2);
+    config::VisitStruct(a, {"color", "colour noise and motion blur"}, &color);
+  }
 
   /// Whether Apply needs the projector's depth render.
   bool NeedsProjectorDepth() const {

@@ -9,10 +9,38 @@
 
 namespace crowdbench::scenes {
 
+namespace {
+std::string XY(const Eigen::Vector2d& v) {
+  return "[" + config::Num(v.x()) + ", " + config::Num(v.y()) + "]";
+}
+}  // namespace
+
+void HallConfig::Serialize(config::Archive& a) {
+  a.VisitSection({"hall", "the floor rectangle and its four walls"}, [this](config::Archive& h) {
+    h.Visit({"min_m", "hall corner with the smallest x and y"}, &min_m);
+    h.Visit({"max_m", "the opposite corner"}, &max_m);
+    h.Visit({"wall_height_m", "height of the walls"}, &wall_height_m, config::Closed(0.5, 20));
+    h.Visit({"wall_thickness_m", "thickness of the walls"}, &wall_thickness_m,
+            config::Closed(0.01, 2));
+    h.Visit({"shadows", "shadow maps (about 3x the frame time on a CPU renderer)"}, &shadows);
+    const Eigen::Vector2d size = max_m - min_m;
+    if (h.Checking() && !(size.x() >= kMinHallSize_m && size.y() >= kMinHallSize_m)) {
+      h.Fail(h.Given("max_m") || !h.Given("min_m") ? "max_m" : "min_m",
+             "max_m must exceed min_m by at least " + config::Num(kMinHallSize_m) +
+                 " m in x and y (min_m " + XY(min_m) + ", max_m " + XY(max_m) + ")");
+    }
+  });
+  config::VisitStructs(a, {"pillars", "round pillars from floor to wall top"}, &pillars);
+  for (size_t i = 0; i < pillars.size(); ++i) {
+    a.Check(Inside(pillars[i].center_m), "pillars[" + std::to_string(i) + "].center_m",
+            "centre " + XY(pillars[i].center_m) + " lies outside the hall (min_m " + XY(min_m) +
+                ", max_m " + XY(max_m) + ")");
+  }
+}
+
 MjcfFragments HallMjcf(const HallConfig& c) {
+  config::ValidateOrThrow(c);
   const Eigen::Vector2d size = c.max_m - c.min_m;
-  CB_CHECK(size.x() >= 0.5 && size.y() >= 0.5, "scene: hall must be at least 0.5 m in x and y");
-  CB_CHECK(c.wall_height_m > 0.0, "scene: wall_height_m must be > 0");
   const Eigen::Vector2d mid = 0.5 * (c.min_m + c.max_m);
   MjcfFragments out;
   // Floor tiles give the optical-flow methods texture; 1 m tiles.
@@ -53,10 +81,6 @@ MjcfFragments HallMjcf(const HallConfig& c) {
   }
   for (size_t i = 0; i < c.pillars.size(); ++i) {
     const Pillar& p = c.pillars[i];
-    CB_CHECK(p.radius_m > 0.0, "scene.pillars[" << i << "].radius_m must be > 0");
-    CB_CHECK((p.center_m.array() > c.min_m.array()).all() &&
-                 (p.center_m.array() < c.max_m.array()).all(),
-             "scene.pillars[" << i << "] lies outside the hall");
     out.worldbody += Format(
         "<geom name=\"pillar_%zu\" type=\"cylinder\" pos=\"%g %g %g\" size=\"%g %g\" "
         "material=\"pillar_mat\" contype=\"0\" conaffinity=\"0\"/>\n",

@@ -9,12 +9,22 @@
 #include <string>
 #include <vector>
 
+#include "common/config.h"
+
 namespace crowdbench::scenes {
 
 struct Pillar {
   Eigen::Vector2d center_m{0.0, 0.0};
   double radius_m = 0.3;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"center_m", "centre of the pillar on the floor"}, &center_m);
+    a.Visit({"radius_m", "radius of the cylinder"}, &radius_m, config::OpenClosed(0, 5));
+  }
 };
+
+/// The smallest hall side (m).
+inline constexpr double kMinHallSize_m = 0.5;
 
 struct HallConfig {
   Eigen::Vector2d min_m{-2.0, -8.0};  ///< Hall corner with the smallest x and y.
@@ -23,6 +33,13 @@ struct HallConfig {
   double wall_thickness_m = 0.2;
   std::vector<Pillar> pillars;
   bool shadows = false;  ///< Shadow maps cost ~3× frame time on a CPU renderer: off by default.
+
+  /// Whether `p` lies strictly inside the floor rectangle.
+  bool Inside(const Eigen::Vector2d& p) const {
+    return (p.array() > min_m.array()).all() && (p.array() < max_m.array()).all();
+  }
+  /// The keys `hall` (the rectangle and walls) and `pillars`.
+  void Serialize(config::Archive& a);
 };
 
 struct MjcfFragments {

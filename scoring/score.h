@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config.h"
 #include "perception/output.h"
 #include "sim/ground_truth.h"
 
@@ -27,6 +28,17 @@ struct ScoringConfig {
   double min_visibility = 0.25;
   int min_visible_px = 150;
   bool require_valid_depth = true;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"match_radius_m", "farthest a detection may lie from the person it matches"},
+            &match_radius_m, config::OpenClosed(0, 5));
+    a.Visit({"min_visibility", "share of a person's pixels that must be seen to require it"},
+            &min_visibility, config::Closed(0, 1));
+    a.Visit({"min_visible_px", "visible pixels needed to require a person"}, &min_visible_px,
+            config::IntRange{0, 1000000});
+    a.Visit({"require_valid_depth", "count only pixels where the sensor measures depth"},
+            &require_valid_depth);
+  }
 };
 
 /// One matched pair.

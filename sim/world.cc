@@ -45,18 +45,30 @@ Eigen::Isometry3d CameraMount::X_WC() const {
   return X;
 }
 
+std::optional<std::pair<std::string, std::string>> MountOutsideHall(const CameraMount& mount,
+                                                                    const scenes::HallConfig& hall) {
+  auto xy = [](const Eigen::Vector2d& v) {
+    return "[" + config::Num(v.x()) + ", " + config::Num(v.y()) + "]";
+  };
+  if (!hall.Inside(mount.position_m)) {
+    return std::pair<std::string, std::string>(
+        "position_m", xy(mount.position_m) + " lies outside the hall " + xy(hall.min_m) + " to " +
+                          xy(hall.max_m));
+  }
+  if (mount.height_m >= hall.wall_height_m) {
+    return std::pair<std::string, std::string>(
+        "height_m", config::Num(mount.height_m) + " is not below the hall's wall_height_m " +
+                        config::Num(hall.wall_height_m));
+  }
+  return std::nullopt;
+}
+
 std::string BuildMjcf(const WorldConfig& c) {
-  CB_CHECK(c.camera.fovy_deg > 1.0 && c.camera.fovy_deg < 170.0,
-           "sensor.fovy_deg must lie in (1, 170), got " << c.camera.fovy_deg);
-  CB_CHECK(c.camera.width_px >= 16 && c.camera.height_px >= 16 && c.camera.width_px <= 4096 &&
-               c.camera.height_px <= 4096,
-           "sensor image size must lie in [16, 4096] px");
+  config::ValidateOrThrow(c.camera);
   const scenes::MjcfFragments hall = scenes::HallMjcf(c.hall);
-  const Eigen::Vector2d& cam_xy = c.camera.position_m;
-  CB_CHECK((cam_xy.array() > c.hall.min_m.array()).all() &&
-               (cam_xy.array() < c.hall.max_m.array()).all() && c.camera.height_m > 0 &&
-               c.camera.height_m < c.hall.wall_height_m,
-           "sensor.position_m and height_m must lie inside the hall");
+  if (const auto problem = MountOutsideHall(c.camera, c.hall)) {
+    CB_FAIL_KEY("sensor." + problem->first, problem->second);
+  }
   const double extent = scenes::HallExtent(c.hall);
   const Eigen::Vector2d mid = 0.5 * (c.hall.min_m + c.hall.max_m);
   Eigen::Vector3d f, r, u;

@@ -10,8 +10,12 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "common/config.h"
 
 #include "crowds/agent.h"
 #include "crowds/crowd.h"
@@ -32,7 +36,25 @@ struct CameraMount {
 
   /// Pose of the optical frame C (x right, y down, z forward) in the world.
   Eigen::Isometry3d X_WC() const;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"position_m", "where the sensor stands on the floor"}, &position_m);
+    a.Visit({"height_m", "height of the optical centre above the floor"}, &height_m,
+            config::OpenClosed(0.05, 5));
+    a.Visit({"yaw_deg", "viewing direction, from +x towards +y"}, &yaw_deg,
+            config::Closed(-360, 360));
+    a.Visit({"pitch_deg", "tilt; negative looks down"}, &pitch_deg, config::Closed(-89, 89));
+    a.Visit({"fovy_deg", "vertical field of view (square pixels, centred principal point)"},
+            &fovy_deg, config::Closed(10, 120));
+    a.Visit({"width_px", "image width"}, &width_px, config::IntRange{16, 4096});
+    a.Visit({"height_px", "image height"}, &height_px, config::IntRange{16, 4096});
+  }
 };
+
+/// Why the mount does not stand inside the hall below the top of its walls, as (key of the
+/// mount, message), or nullopt when it does.
+std::optional<std::pair<std::string, std::string>> MountOutsideHall(const CameraMount& mount,
+                                                                    const scenes::HallConfig& hall);
 
 /// Renderer tessellation and sampling, baked into the model's <visual><quality>.
 /// The defaults trade curvature for speed on a CPU rasteriser (MuJoCo defaults: 4, 28, 16).
@@ -40,6 +62,15 @@ struct RenderQuality {
   int offsamples = 0;
   int numslices = 12;
   int numstacks = 6;
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"offsamples", "multisampling of the offscreen buffer"}, &offsamples,
+            config::IntRange{0, 16});
+    a.Visit({"numslices", "slices of curved primitives (MuJoCo's default 28)"}, &numslices,
+            config::IntRange{4, 64});
+    a.Visit({"numstacks", "stacks of curved primitives (MuJoCo's default 16)"}, &numstacks,
+            config::IntRange{2, 64});
+  }
 };
 
 struct WorldConfig {

@@ -527,9 +527,9 @@ TEST(ScenarioTest, SensorMustStandInsideTheHall) {
   EXPECT_EQ(ErrorOf("sensor: {height_m: 4}\n"),
             "t.yaml:1:20: sensor.height_m: 4 is not below the hall's wall_height_m 3");
   // The default position (0, 0) outside a hall that does not contain it.
-  EXPECT_NE(ErrorOf("scene: {hall: {min_m: [1, 1], max_m: [9, 9]}}\n")
-                .find("sensor.position_m (the default) [0, 0] lies outside the hall"),
-            std::string::npos);
+  EXPECT_EQ(ErrorOf("scene: {hall: {min_m: [1, 1], max_m: [9, 9]}}\n"),
+            "t.yaml:1:1: sensor.position_m: [0, 0] lies outside the hall [1, 1] to [9, 9] "
+            "(the default)");
 }
 
 TEST(ScenarioTest, LoopRepeatingItsStartAndPathLikeNamesAreRefused) {
@@ -595,10 +595,10 @@ TEST(ScenarioCrowdTest, FlowKindsAreCheckedAndStandingIsRefused) {
       "    source: {min_m: [0, -2], max_m: [1, 2]}\n"
       "    sink: {min_m: [15, -2], max_m: [16, 2]}\n";
   EXPECT_EQ(ErrorOf(flow + "    kinds: {person: 1, robot: 1}\n"),
-            "t.yaml:5:24: flows[0].kinds.robot: unknown kind (allowed: person, child, "
+            "t.yaml:5:24: flows[0].kinds.robot: unknown key (allowed: person, child, "
             "wheelchair, push_wheelchair, crutches, walking_frame)");
   EXPECT_EQ(ErrorOf(flow + "    kinds: {standing: 1}\n"),
-            "t.yaml:5:13: flows[0].kinds.standing: unknown kind (allowed: person, child, "
+            "t.yaml:5:13: flows[0].kinds.standing: unknown key (allowed: person, child, "
             "wheelchair, push_wheelchair, crutches, walking_frame)");
   EXPECT_CONTAINS(ErrorOf(flow + "    kinds: {person: 0}\n"),
                   "flows[0].kinds: needs at least one kind with a positive weight");
