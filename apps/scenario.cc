@@ -170,8 +170,8 @@ struct FlowEntry {
     source.context = sink.context = context;
     a.Require("source", "source and sink are required (regions)");
     a.Require("sink", "source and sink are required (regions)");
-    config::VisitStruct(a, {"source", "where its parties appear"}, &source);
-    config::VisitStruct(a, {"sink", "where they leave"}, &sink);
+    config::VisitStruct(a, {"source", "where its parties appear (a region, below)", "required"}, &source);
+    config::VisitStruct(a, {"sink", "where they leave (a region)", "required"}, &sink);
     spec.Serialize(a);
     if (!a.Reading()) return;
     for (const crowds::FlowSpec& other : *context->flows) {
@@ -197,7 +197,7 @@ struct DensityEntry {
     region.context = context;
     a.Visit({"name", "the region's name in the report", "density<index>"}, &name);
     a.Require("region", "region is required");
-    config::VisitStruct(a, {"region", "where the density is held"}, &region);
+    config::VisitStruct(a, {"region", "where the density is held (a region; sensor_range_m allowed)", "required"}, &region);
     control.Serialize(a);
     if (!a.Reading()) return;
     control.region = region.region;
@@ -282,7 +282,7 @@ void SerializeCrowdFlow(Archive& a, crowdflow::CrowdFlowConfig* c) {
 }
 
 void SerializePerception(Archive& a, Scenario* sc) {
-  a.VisitNames({"methods", "the methods to run and score"}, &sc->methods);
+  a.VisitNames({"methods", "methods to run, each at most once ([]: none): euclidean_clusters, crowd_flow, hog"}, &sc->methods);
   for (size_t i = 0; i < sc->methods.size(); ++i) {
     const std::string& name = sc->methods[i];
     const std::string at = "methods[" + std::to_string(i) + "]";

@@ -108,6 +108,50 @@ class CostCounter final : public YAML::EventHandler {
   std::map<YAML::anchor_t, size_t> sizes_;
 };
 
+/// Where flow collections ([…], {…}) first nest deeper than `max_depth`, found by a scan of the
+/// characters (quoted scalars and comments skipped): yaml-cpp's scanner reads a flow collection
+/// far ahead before it reports its first event, so a million brackets would cost seconds and
+/// hundreds of MB before the event counter could refuse them.
+std::optional<YAML::Mark> DeepFlow(const std::string& text, int max_depth) {
+  int depth = 0, line = 0, column = 0;
+  char last = '\n';  // the last character that was not a space
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line, column = 0, last = '\n';
+      continue;
+    }
+    ++column;
+    if (c == ' ' || c == '\t') continue;
+    const bool value_start = last == '\n' || last == ':' || last == '-' || last == '?' ||
+                             last == ',' || last == '[' || last == '{';
+    if (c == '#' && (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '\n')) {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if ((c == '"' || c == '\'') && value_start) {  // a quoted scalar: skip to its end
+      for (++i; i < text.size() && text[i] != c; ++i) {
+        if (c == '"' && text[i] == '\\') ++i;
+        if (i < text.size() && text[i] == '\n') ++line, column = 0;
+      }
+      last = c;
+      continue;
+    }
+    if ((c == '[' || c == '{') && (depth > 0 || value_start)) {
+      if (++depth > max_depth) {
+        YAML::Mark m;
+        m.line = line;
+        m.column = column - 1;
+        return m;
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+    last = c;
+  }
+  return std::nullopt;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Scalars.
 
@@ -332,6 +376,10 @@ class YamlReader final : public Archive {
     std::vector<Field> out;
     if (f.node.IsNull()) return out;
     if (!f.node.IsSequence()) Throw(f, "expected a list of " + of_what + ", got " + Describe(f.node));
+    if (f.node.size() > doc_->limits().max_list) {
+      Throw(f, "a list of " + std::to_string(f.node.size()) + " elements; a scenario's lists hold at most " +
+                   std::to_string(doc_->limits().max_list));
+    }
     out.reserve(f.node.size());
     size_t i = 0;
     for (auto it = f.node.begin(); it != f.node.end(); ++it, ++i) {
@@ -421,10 +469,14 @@ class YamlReader final : public Archive {
 }  // namespace
 
 YamlDocument::YamlDocument(const std::string& text, std::string source, const YamlLimits& limits)
-    : source_(std::move(source)) {
+    : source_(std::move(source)), limits_(limits) {
   if (text.size() > limits.max_bytes) {
     CB_FAIL(OneLine(source_ + ": " + std::to_string(text.size()) + " bytes is more than a scenario may hold (" +
                     std::to_string(limits.max_bytes) + ")"));
+  }
+  if (const auto deep = DeepFlow(text, limits.max_depth)) {
+    CB_FAIL(Position(source_, *deep) << ": maps and lists nest deeper than " << limits.max_depth
+                                     << " levels (limit of a scenario)");
   }
   CostCounter cost(limits, source_);
   try {

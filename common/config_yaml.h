@@ -23,7 +23,8 @@ namespace crowdbench::config {
 struct YamlLimits {
   size_t max_bytes = 4u << 20;      ///< Text size (a 2 000-agent scenario is ≈ 200 kB).
   int max_depth = 32;               ///< Nesting of maps and lists (the schema needs 6).
-  size_t max_nodes = 2'000'000;     ///< Nodes with every alias expanded.
+  size_t max_nodes = 1'000'000;     ///< Nodes with every alias expanded (20 000 agents ≈ 160 000).
+  size_t max_list = 20'000;         ///< Elements of one list.
 };
 
 /// A parsed document and where each of its key paths stands in the text.
@@ -46,6 +47,7 @@ class YamlDocument {
   [[noreturn]] void FailAt(const std::string& key_path, const std::string& message) const;
 
   const std::string& source() const { return source_; }
+  const YamlLimits& limits() const { return limits_; }
   const YAML::Node& root() const { return root_; }
 
   /// Internal: records where a key path stands (the reader calls it).
@@ -53,6 +55,7 @@ class YamlDocument {
 
  private:
   std::string source_;
+  YamlLimits limits_;
   YAML::Node root_;
   std::map<std::string, YAML::Mark> marks_;
 };

@@ -56,7 +56,7 @@ void AgentSpec::Serialize(config::Archive& a) {
   config::VisitEnum<Motion>(a, {"motion", "exact polyline, or the social force model walking it as a route"},
                             &motion, kMotionNames);
   a.Require("path_m", "path_m is required (a list of [x, y] points, one to stand still)");
-  a.VisitPoints({"path_m", "polyline on the floor (one point: stand still)"}, &path_m,
+  a.VisitPoints({"path_m", "polyline walked on the floor; one point: standing", "required"}, &path_m,
                 config::kCoordinate);
   a.Check(!path_m.empty(), "path_m", "needs at least one [x, y] point");
   for (size_t j = 1; j < path_m.size(); ++j) {
@@ -64,7 +64,7 @@ void AgentSpec::Serialize(config::Archive& a) {
             "[" + config::Num(path_m[j].x()) + ", " + config::Num(path_m[j].y()) +
                 "] repeats the point before it (consecutive points must differ)");
   }
-  a.Visit({"speed_mps", "walking speed (Weidmann 1993: 1.34 +- 0.26)"}, &speed_mps,
+  a.Visit({"speed_mps", "walking speed, whatever the kind (Weidmann 1993: 1.34 +- 0.26)"}, &speed_mps,
           config::Closed(0, 3));
   a.Visit({"start_time_s", "waits at the first point until then"}, &start_time_s,
           config::Closed(0, 3600));
@@ -80,7 +80,7 @@ void AgentSpec::Serialize(config::Archive& a) {
   }
   // Stature defaults to the kind's mean (a child is not 1.75 m tall).
   if (a.Reading() && !a.Given("height_m")) height_m = Profile(kind).height_mean_m;
-  a.Visit({"height_m", "stature (push_wheelchair: the pusher)", "the kind's mean"}, &height_m,
+  a.Visit({"height_m", "stature; the body scales with it (push_wheelchair: the pusher)", "the kind's mean"}, &height_m,
           config::Closed(0.8, 2.3));
   a.Visit({"second_height_m", "push_wheelchair: stature of the seated person"}, &second_height_m,
           config::Closed(0.8, 2.3));

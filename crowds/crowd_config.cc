@@ -88,17 +88,17 @@ void CrowdConfig::Serialize(config::Archive& a) {
 
 void GroupSpec::Serialize(config::Archive& a) {
   a.Require("id", "id is required");
-  a.Visit({"id", "group id (flows number theirs from 10000)"}, &id, kGroupIds);
+  a.Visit({"id", "group id, unique (flows number theirs from 10000)", "required"}, &id, kGroupIds);
   a.Require("agents", "agents is required (two or more agent ids)");
-  a.VisitIntegers({"agents", "ids of its social-force members; they take the first one's route"},
+  a.VisitIntegers({"agents", "its two or more members; social-force members take the first one's route", "required"},
                   &agent_ids, kAgentIds);
 }
 
 void CrowdEvent::Serialize(config::Archive& a) {
   a.Require("time_s", "time_s is required");
-  a.Visit({"time_s", "when it happens"}, &time_s, Closed(0, 3600));
+  a.Visit({"time_s", "when it happens", "required"}, &time_s, Closed(0, 3600));
   a.Require("type", "type is required (split, merge, stop, join)");
-  config::VisitEnum<Type>(a, {"type", "what happens"}, &type, kEventTypeNames);
+  config::VisitEnum<Type>(a, {"type", "what happens; the other keys depend on it", "required"}, &type, kEventTypeNames);
   const std::string type_name(kEventTypeNames[static_cast<size_t>(type)].first);
   const std::vector<std::string_view> keys = EventKeys(type);
   const auto takes = [&](std::string_view key) {
@@ -110,14 +110,14 @@ void CrowdEvent::Serialize(config::Archive& a) {
   std::vector<int> agents = type == Type::kSplit ? agent_ids : std::vector<int>{};
   int agent = (type == Type::kStop || type == Type::kJoin) && !agent_ids.empty() ? agent_ids[0] : 0;
   const IntRange some_group{-1, kGroupIds.hi};  // -1: none (or, for new_group, the next free)
-  a.Visit({"group", "split: the group that splits; merge: the one that absorbs; join: the one joined"},
+  a.Visit({"group", "split, merge, join (required): the group that splits / absorbs / is joined"},
           &group, some_group);
-  a.VisitIntegers({"agents", "split: the agents who leave"}, &agents, kAgentIds);
-  a.Visit({"new_group", "split: id of the new group (-1: the next free)"}, &new_group, some_group);
+  a.VisitIntegers({"agents", "split (required): members that leave the group; someone must stay"}, &agents, kAgentIds);
+  a.Visit({"new_group", "split: id of the group they form, which must not exist then (-1: one above the highest id so far)"}, &new_group, some_group);
   a.VisitPoints({"route_m", "split: the new group's route (none: keep the old)"}, &route_m,
                 config::kCoordinate);
-  a.Visit({"absorb", "merge: the group absorbed"}, &absorb, some_group);
-  a.Visit({"agent", "stop, join: the agent"}, &agent, kAgentIds);
+  a.Visit({"absorb", "merge (required): the group absorbed (not group itself)"}, &absorb, some_group);
+  a.Visit({"agent", "stop, join (required): the social-force agent that stops / joins"}, &agent, kAgentIds);
   a.Visit({"duration_s", "stop: for how long (0: for good)"}, &duration_s, Closed(0, 3600));
   if (!a.Reading()) return;
   std::string listed = "time_s, type";
@@ -156,7 +156,7 @@ void CrowdEvent::Serialize(config::Archive& a) {
 
 void FlowSpec::Serialize(config::Archive& a) {
   a.Require("name", "name is required");
-  a.Visit({"name", "the flow's name (density regions name the flows that feed them)"}, &name);
+  a.Visit({"name", "the flow's name, unique (density regions name the flows that feed them)", "required"}, &name);
   a.Check(!name.empty(), "name", "must not be empty");
   a.VisitPoints({"via_m", "waypoints between source and sink"}, &via_m, config::kCoordinate);
   a.Visit({"rate_pps", "persons per second (Poisson arrivals of parties)"}, &rate_pps,
@@ -178,10 +178,10 @@ void FlowSpec::Serialize(config::Archive& a) {
 
 void DensityControl::Serialize(config::Archive& a) {
   a.Require("target_ppm2", "target_ppm2 is required (persons per square metre, or a ramp [[t_s, ppm2], …])");
-  a.VisitNumberOrRamp({"target_ppm2", "persons per m^2 to hold, or a ramp [[t_s, ppm2], ...]"},
+  a.VisitNumberOrRamp({"target_ppm2", "persons per m^2 to hold, or a ramp [[t_s, ppm2], ...] (linear between its points, held outside)", "required"},
                       &target_ppm2, &schedule, Closed(0, 3600), OpenClosed(0, 3));
   a.Require("flows", "flows is required (the names of the flows that feed it)");
-  a.VisitNames({"flows", "the flows that feed it"}, &flows);
+  a.VisitNames({"flows", "names of the flows that feed it", "required"}, &flows);
   a.Check(!flows.empty(), "flows", "name at least one flow");
   a.Visit({"prefill", "place people at the target density at t = 0"}, &prefill);
 }

@@ -27,3 +27,5 @@ crowdbench_add_test(ground_plane_average_test SOURCES crowdflow/ground_plane_ave
 crowdbench_add_test(group_tracker_test SOURCES crowdflow/group_tracker_test.cc
                     DEPS crowdbench::crowdflow)
 crowdbench_add_test(crowd_score_test SOURCES scoring/crowd_score_test.cc DEPS crowdbench::scoring)
+crowdbench_add_test(config_test SOURCES common/config_test.cc DEPS crowdbench::common)
+crowdbench_add_test(schema_doc_test SOURCES apps/schema_doc_test.cc DEPS crowdbench::apps)
