@@ -160,10 +160,16 @@ void CheckRoute(Archive& a, std::string_view key, const std::vector<Eigen::Vecto
   }
 }
 
+RegionEntry SensorRegion() {
+  RegionEntry r;
+  r.allow_sensor = true;
+  return r;
+}
+
 struct FlowEntry {
   const Context* context = nullptr;
   crowds::FlowSpec spec;
-  RegionEntry source{false, nullptr}, sink{false, nullptr};
+  RegionEntry source, sink;
   bool capacity_given = false;
 
   void Serialize(Archive& a) {
@@ -190,7 +196,7 @@ struct DensityEntry {
   const Context* context = nullptr;
   size_t index = 0;
   std::string name;
-  RegionEntry region{true, nullptr};
+  RegionEntry region = SensorRegion();
   crowds::DensityControl control;
 
   void Serialize(Archive& a) {
@@ -355,79 +361,60 @@ void CheckAgentIds(Archive& a, const Scenario& sc, const Read& r) {
   }
 }
 
-void SerializeScenario(Archive& a, Scenario* sc, Read* r) {
-  a.Visit({"name", "names the default output folder runs/<name>"}, &sc->name);
-  if (a.Checking()) {
-    a.Check(!sc->name.empty(), "name", "must not be empty");
-    bool printable = true;
-    for (unsigned char c : sc->name) printable = printable && c >= 0x20 && c != 0x7f;
-    a.Check(printable, "name", "holds a control character");
-    a.Check(sc->name.find_first_of("/\\") == std::string::npos && sc->name != "." && sc->name != "..",
-            "name", "\"" + sc->name + "\" cannot name a folder (no '/', '\\', '.' or '..')");
-  }
-  a.Visit({"seed", "every random draw derives from it"}, &sc->seed);
-  a.Visit({"duration_s", "simulated time"}, &sc->duration_s, OpenClosed(0, 3600));
-  a.Visit({"frame_rate_hz", "sensor frames per second"}, &sc->frame_rate_hz, OpenClosed(0, 120));
-  config::VisitStruct(a, {"scene", "the hall"}, &sc->world.hall);
-  a.VisitSection({"sensor", "the RGB-D sensor: model, mount, image, noise"},
-                 [sc, r](Archive& s) { SerializeSensor(s, sc, r); });
+void SerializeAgents(Archive& a, Scenario* sc, Read* r) {
   config::VisitStructs<crowds::AgentSpec>(a, {"agents", "people placed by hand"}, &sc->world.agents,
                                           [](size_t i) {
                                             crowds::AgentSpec s;
                                             s.id = static_cast<int>(i + 1);
                                             return s;
                                           });
-  if (a.Reading()) {
-    r->explicit_agents = sc->world.agents.size();
-    for (size_t i = 0; i < r->explicit_agents; ++i) {
-      r->id_given.push_back(r->context.doc->Gives("agents[" + std::to_string(i) + "].id"));
-    }
-    a.Check(r->explicit_agents <= kMaxBodies, "agents",
-            std::to_string(r->explicit_agents) + " agents is more than a scenario may hold (" +
-                std::to_string(kMaxBodies) + ")");
-    CheckAgentIds(a, *sc, *r);
+  if (!a.Reading()) return;
+  r->explicit_agents = sc->world.agents.size();
+  for (size_t i = 0; i < r->explicit_agents; ++i) {
+    r->id_given.push_back(r->context.doc->Gives("agents[" + std::to_string(i) + "].id"));
   }
-  config::VisitStruct(a, {"spawner", "agents placed at random"}, &sc->spawner);
-  r->spawner_given = a.Reading() && a.Given("spawner");
-  config::VisitStructs(a, {"groups", "groups of social-force agents"}, &sc->world.crowd.groups);
-  config::VisitStructs(a, {"events", "scripted splits, merges, stops and joins"},
-                       &sc->world.crowd.events);
-  if (a.Reading()) {
-    for (size_t k = 0; k < sc->world.crowd.events.size(); ++k) {
-      CheckRoute(a, "events[" + std::to_string(k) + "].route_m", sc->world.crowd.events[k].route_m,
-                 sc->world.hall);
-    }
+  CheckAgentIds(a, *sc, *r);
+}
+
+/// Flows go into the crowd as each is read, so that a later flow sees the earlier names.
+class FlowList final : public config::ListAccess {
+ public:
+  FlowList(Scenario* sc, Read* r) : sc_(sc), r_(r) {}
+  size_t size() const override { return entries_.size(); }
+  void Resize(size_t n) override {
+    FlowEntry blank;
+    blank.context = &r_->context;
+    entries_.assign(n, blank);
+    sc_->world.crowd.flows.clear();
+    r_->capacity_given.clear();
   }
-  std::vector<FlowEntry> flows;
+  void Element(Archive& a, size_t i) override {
+    entries_[i].Serialize(a);
+    if (!a.Reading()) return;
+    sc_->world.crowd.flows.push_back(entries_[i].spec);
+    r_->capacity_given.push_back(entries_[i].capacity_given);
+  }
+
+ private:
+  Scenario* sc_;
+  Read* r_;
+  std::vector<FlowEntry> entries_;
+};
+
+/// groups, events, flows and density: the crowd's lists, at the top level of the file.
+void SerializeCrowdLists(Archive& a, Scenario* sc, Read* r) {
+  crowds::CrowdConfig& crowd = sc->world.crowd;
+  config::VisitStructs(a, {"groups", "groups of social-force agents"}, &crowd.groups);
+  config::VisitStructs(a, {"events", "scripted splits, merges, stops and joins"}, &crowd.events);
+  for (size_t k = 0; a.Reading() && k < crowd.events.size(); ++k) {
+    CheckRoute(a, "events[" + std::to_string(k) + "].route_m", crowd.events[k].route_m, sc->world.hall);
+  }
   r->context.hall = &sc->world.hall;
   r->context.camera = &sc->world.camera;
-  r->context.flows = &sc->world.crowd.flows;
+  r->context.flows = &crowd.flows;
+  FlowList flows(sc, r);
+  a.VisitList({"flows", "sources of arriving parties"}, flows);
   const Context* ctx = &r->context;
-  // Flows go into the crowd as each is read, so that a later flow sees the earlier names.
-  struct FlowAccess final : config::ListAccess {
-    std::vector<FlowEntry>* entries;
-    Scenario* sc;
-    Read* r;
-    const Context* ctx;
-    size_t size() const override { return entries->size(); }
-    void Resize(size_t n) override {
-      entries->assign(n, FlowEntry{ctx, {}, {}, {}, false});
-      sc->world.crowd.flows.clear();
-      r->capacity_given.clear();
-    }
-    void Element(Archive& ea, size_t i) override {
-      (*entries)[i].Serialize(ea);
-      if (ea.Reading()) {
-        sc->world.crowd.flows.push_back((*entries)[i].spec);
-        r->capacity_given.push_back((*entries)[i].capacity_given);
-      }
-    }
-  } flow_access;
-  flow_access.entries = &flows;
-  flow_access.sc = sc;
-  flow_access.r = r;
-  flow_access.ctx = ctx;
-  a.VisitList({"flows", "sources of arriving parties"}, flow_access);
   std::vector<DensityEntry> density;
   config::VisitStructs<DensityEntry>(a, {"density", "regions held at a target density"}, &density,
                                      [ctx](size_t i) {
@@ -437,10 +424,34 @@ void SerializeScenario(Archive& a, Scenario* sc, Read* r) {
                                        d.name = "density" + std::to_string(i);
                                        return d;
                                      });
-  if (a.Reading()) {
-    sc->world.crowd.density.clear();
-    for (const DensityEntry& d : density) sc->world.crowd.density.push_back(d.control);
-  }
+  if (!a.Reading()) return;
+  crowd.density.clear();
+  for (const DensityEntry& d : density) crowd.density.push_back(d.control);
+}
+
+void SerializeName(Archive& a, std::string* name) {
+  a.Visit({"name", "names the default output folder runs/<name>"}, name);
+  if (!a.Checking()) return;
+  a.Check(!name->empty(), "name", "must not be empty");
+  bool printable = true;
+  for (unsigned char c : *name) printable = printable && c >= 0x20 && c != 0x7f;
+  a.Check(printable, "name", "holds a control character");
+  a.Check(name->find_first_of("/\\") == std::string::npos && *name != "." && *name != "..", "name",
+          "\"" + *name + "\" cannot name a folder (no '/', '\\', '.' or '..')");
+}
+
+void SerializeScenario(Archive& a, Scenario* sc, Read* r) {
+  SerializeName(a, &sc->name);
+  a.Visit({"seed", "every random draw derives from it"}, &sc->seed);
+  a.Visit({"duration_s", "simulated time"}, &sc->duration_s, OpenClosed(0, 3600));
+  a.Visit({"frame_rate_hz", "sensor frames per second"}, &sc->frame_rate_hz, OpenClosed(0, 120));
+  config::VisitStruct(a, {"scene", "the hall"}, &sc->world.hall);
+  a.VisitSection({"sensor", "the RGB-D sensor: model, mount, image, noise"},
+                 [sc, r](Archive& s) { SerializeSensor(s, sc, r); });
+  SerializeAgents(a, sc, r);
+  config::VisitStruct(a, {"spawner", "agents placed at random"}, &sc->spawner);
+  r->spawner_given = a.Reading() && a.Given("spawner");
+  SerializeCrowdLists(a, sc, r);
   config::VisitStruct(a, {"crowd", "the motion model"}, &sc->world.crowd);
   config::VisitStruct(a, {"render", "tessellation and sampling"}, &sc->world.quality);
   a.VisitSection({"perception", "the methods and their parameters"},
