@@ -176,6 +176,16 @@ void VisitEnum(Archive& a, const Key& k, E* v, Names<E> names) {
   *v = names[index].second;
 }
 
+/// A zero value of T (Eigen's fixed vectors are left uninitialised by T{}).
+template <typename T>
+T Blank() {
+  if constexpr (requires { T::Zero(); }) {
+    return T::Zero();
+  } else {
+    return T{};
+  }
+}
+
 /// A value that may be absent: visited when the document gives it (reading), when it is set
 /// (checking) and always in the schema (default "none" unless `k.default_text` says otherwise).
 template <typename T, typename... Constraint>
@@ -184,7 +194,7 @@ void VisitOptional(Archive& a, const Key& k, std::optional<T>* v, const Constrai
   if (!present && a.Checking()) return;
   Key shown = k;
   if (shown.default_text.empty()) shown.default_text = "none";
-  T value = v->value_or(T{});
+  T value = v->has_value() ? **v : Blank<T>();
   a.Visit(shown, &value, c...);
   if (present) *v = value;
 }
