@@ -37,8 +37,11 @@ add_subdirectory(scenes)
 add_subdirectory(crowds)
 add_subdirectory(sim)
 add_subdirectory(render)
-add_subdirectory(perception)
-add_subdirectory(crowdflow)
+add_subdirectory(perception)                     # the seam: frame in, common output, Method
+add_subdirectory(perception/ground_plane)        # shared by the two point-cloud methods
+add_subdirectory(perception/euclidean_clusters)
+add_subdirectory(perception/hog)
+add_subdirectory(perception/crowd_flow)          # seed 000
 add_subdirectory(scoring)
 add_subdirectory(apps)
 

@@ -6,7 +6,8 @@ configure_file(default_scenario.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/def
 
 crowdbench_add_library(apps
   SOURCES scenario.cc runner.cc report.cc pictures.cc gallery.cc sensor_check.cc step_sweep.cc
-  PUBLIC_DEPS crowdbench::scoring crowdbench::crowdflow crowdbench::perception crowdbench::render crowdbench::sim
+  PUBLIC_DEPS crowdbench::scoring crowdbench::crowd_flow crowdbench::euclidean_clusters crowdbench::hog
+              crowdbench::perception crowdbench::render crowdbench::sim
               crowdbench::crowds yaml-cpp nlohmann_json::nlohmann_json)
 target_include_directories(crowdbench_apps PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 

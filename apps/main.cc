@@ -137,9 +137,10 @@ int main(int argc, char** argv) {
     }
     if (*sweep) {
       Loaded l = Load(sweep_path, std::nullopt);
-      if (sweep_flow == "dis") l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kDis;
+      if (sweep_flow == "dis")
+        l.scenario.crowd_flow.flow = cb::perception::crowd_flow::FlowAlgorithm::kDis;
       if (sweep_flow == "farneback")
-        l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kFarneback;
+        l.scenario.crowd_flow.flow = cb::perception::crowd_flow::FlowAlgorithm::kFarneback;
       const std::string dir = sweep_dir.empty() ? "runs/" + l.scenario.name + "_step_sweep" : sweep_dir;
       cb::CheckOutputDir(dir, sweep_force);
       const cb::apps::StepSweepResult r =

@@ -10,8 +10,11 @@
 #include "common/files.h"
 #include "common/format.h"
 #include "crowds/kinds.h"
+#include "perception/crowd_flow/output.h"
 
 namespace crowdbench::apps {
+
+namespace crowd_flow = perception::crowd_flow;
 
 void WritePng(const std::filesystem::path& path, const cv::Mat& image, int compression) {
   std::vector<uchar> bytes;
@@ -234,6 +237,13 @@ cv::Mat DrawTopDownRun(const Scenario& s, const std::vector<sim::TruthFrame>& tr
 
 namespace {
 
+// crowd_flow's own output of a frame; empty for other methods.
+const crowd_flow::CrowdFlowOutput& CrowdFlowOf(const perception::PerceptionOutput& out) {
+  static const crowd_flow::CrowdFlowOutput kNone;
+  const auto* own = out.Extension<crowd_flow::CrowdFlowOutput>();
+  return own ? *own : kNone;
+}
+
 // A distinct colour per group index (golden-angle hues), BGR.
 cv::Scalar GroupColour(int g) {
   cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar((g * 47) % 180, 220, 235)), bgr;
@@ -248,7 +258,8 @@ cv::Mat DrawFlowOverlay(const render::SensorFrame& frame, const perception::Perc
   cv::Mat img;
   cv::addWeighted(frame.bgr, 0.6, cv::Mat(frame.bgr.size(), CV_8UC3, cv::Scalar(0, 0, 0)), 0.4, 0,
                   img);
-  for (const perception::FlowSample& f : out.flow) {
+  const crowd_flow::CrowdFlowOutput& own = CrowdFlowOf(out);
+  for (const crowd_flow::FlowSample& f : own.flow) {
     const cv::Point a(static_cast<int>(f.start_px.x()), static_cast<int>(f.start_px.y()));
     const cv::Point b(static_cast<int>(std::lround(f.end_px.x())),
                       static_cast<int>(std::lround(f.end_px.y())));
@@ -271,19 +282,21 @@ cv::Mat DrawGroupsTopDown(const Scenario& s, const sim::TruthFrame& truth,
                           const perception::PerceptionOutput& out) {
   const MapFrame f = MapOf(s);
   cv::Mat img = DrawMapBase(s, f);
+  const crowd_flow::CrowdFlowOutput& own = CrowdFlowOf(out);
   // The costmap's lethal cells (the occlusion polygons, rasterised) in dark red.
-  if (out.costmap) {
-    const perception::CostGrid& g = *out.costmap;
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x) {
-        if (g.cost[static_cast<size_t>(y) * g.width + x] < 254) continue;
-        const Eigen::Vector2d a = g.origin_W + g.resolution_m * Eigen::Vector2d(x, y);
-        cv::rectangle(img, f(a), f(a + Eigen::Vector2d(g.resolution_m, g.resolution_m)),
-                      cv::Scalar(120, 120, 230), cv::FILLED);
+  if (own.costmap) {
+    const crowd_flow::Costmap& g = *own.costmap;
+    const double res = g.resolution_m();
+    for (int y = 0; y < g.height(); ++y)
+      for (int x = 0; x < g.width(); ++x) {
+        if (g.at(x, y) < crowd_flow::Costmap::kLethal) continue;
+        const Eigen::Vector2d a = g.origin_m() + res * Eigen::Vector2d(x, y);
+        cv::rectangle(img, f(a), f(a + Eigen::Vector2d(res, res)), cv::Scalar(120, 120, 230),
+                      cv::FILLED);
       }
   }
   // Personal space: each level's hull filled lightly, higher levels darker; then the polygon.
-  for (const perception::GroupRegion& r : out.regions) {
+  for (const crowd_flow::GroupRegion& r : own.regions) {
     const cv::Scalar c = GroupColour(r.group);
     for (size_t l = 0; l < r.personal_space_W.size(); ++l) {
       std::vector<cv::Point> hull;
@@ -300,7 +313,7 @@ cv::Mat DrawGroupsTopDown(const Scenario& s, const sim::TruthFrame& truth,
     if (poly.size() >= 2)
       cv::polylines(img, std::vector<std::vector<cv::Point>>{poly}, true, c, 2, cv::LINE_AA);
   }
-  for (const perception::FlowSample& v : out.flow)
+  for (const crowd_flow::FlowSample& v : own.flow)
     cv::circle(img, f(v.end_W), 1, v.group >= 0 ? GroupColour(v.group) : cv::Scalar(150, 150, 150),
                cv::FILLED);
   for (const sim::AgentTruth& t : truth.agents) {

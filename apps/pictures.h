@@ -35,12 +35,14 @@ cv::Mat DrawTopDownRun(const Scenario& scenario, const std::vector<sim::TruthFra
                        const std::vector<perception::PerceptionOutput>* outputs,
                        const std::vector<scoring::FrameScore>* scores);
 
-/// A group method's flow vectors on the (darkened) colour image: each grouped vector as an arrow
-/// in its group's colour from its end point (3× its length), noise light grey, static dark grey.
+/// crowd_flow's flow vectors (its CrowdFlowOutput) on the (darkened) colour image: each grouped
+/// vector as an arrow in its group's colour from its end point (3× its length), noise light grey,
+/// static dark grey.
 cv::Mat DrawFlowOverlay(const render::SensorFrame& frame, const perception::PerceptionOutput& out);
 
-/// Top-down map of a group method's frame: flow end points, each group's occlusion polygon and
-/// personal-space levels in its colour, the true people as grey circles with their ids.
+/// Top-down map of a crowd_flow frame: its costmap's lethal cells, flow end points, each group's
+/// occlusion polygon and personal-space levels in its colour, the true people as grey circles
+/// with their ids.
 cv::Mat DrawGroupsTopDown(const Scenario& s, const sim::TruthFrame& truth,
                           const perception::PerceptionOutput& out);
 

@@ -10,6 +10,7 @@
 
 #include "common/format.h"
 #include "common/stats.h"
+#include "perception/crowd_flow/output.h"
 
 namespace crowdbench::apps {
 namespace {
@@ -328,8 +329,10 @@ std::string SummaryTable(const RunResult& run) {
   for (const MethodRun& m : run.methods) {
     if (!m.groups) continue;
     const scoring::CrowdSummary& c = m.crowd_summary;
-    const bool flow = std::any_of(m.outputs.begin(), m.outputs.end(),
-                                  [](const auto& out) { return !out.flow.empty(); });
+    const bool flow = std::any_of(m.outputs.begin(), m.outputs.end(), [](const auto& out) {
+      const auto* own = out.template Extension<perception::crowd_flow::CrowdFlowOutput>();
+      return own && !own->flow.empty();
+    });
     o << Format("%-20s detected %.1f%%, covered %.1f%% of %ld people-frames in view; "
                 "r(covered, truth) %.3f",
                 m.name.c_str(), 100 * c.detected_share, 100 * c.covered_share, c.people,

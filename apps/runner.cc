@@ -10,12 +10,12 @@
 #include <opencv2/videoio.hpp>
 
 #include "apps/pictures.h"
-#include "perception/hog_people.h"
+#include "perception/hog/hog_people.h"
 #include "apps/report.h"
 #include "common/error.h"
 #include "common/files.h"
 #include "common/stopwatch.h"
-#include "perception/euclidean_clusters.h"
+#include "perception/euclidean_clusters/euclidean_clusters.h"
 #include "render/frame_source.h"
 
 namespace crowdbench::apps {
@@ -24,9 +24,12 @@ namespace {
 
 std::unique_ptr<perception::Method> MakeMethod(const std::string& name, const Scenario& s) {
   if (name == "euclidean_clusters")
-    return std::make_unique<perception::EuclideanClusters>(s.euclidean_clusters);
-  if (name == "crowd_flow") return std::make_unique<crowdflow::CrowdFlowMethod>(s.crowd_flow);
-  if (name == "hog") return std::make_unique<perception::HogPeople>(perception::HogPeopleConfig{});
+    return std::make_unique<perception::euclidean_clusters::EuclideanClusters>(
+        s.euclidean_clusters);
+  if (name == "crowd_flow")
+    return std::make_unique<perception::crowd_flow::CrowdFlowMethod>(s.crowd_flow);
+  if (name == "hog")
+    return std::make_unique<perception::hog::HogPeople>(perception::hog::HogPeopleConfig{});
   CB_FAIL("unknown perception method '" << name << "' (allowed: euclidean_clusters, crowd_flow, hog)");
 }
 

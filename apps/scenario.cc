@@ -33,14 +33,16 @@ namespace {
 
 /// Perception methods a scenario may name. Add the name here when a method is added.
 constexpr std::array<std::string_view, 3> kMethodNames{"euclidean_clusters", "crowd_flow", "hog"};
-constexpr std::array<std::pair<std::string_view, crowdflow::FlowAlgorithm>, 2> kFlowAlgorithms{{
-    {"dis", crowdflow::FlowAlgorithm::kDis}, {"farneback", crowdflow::FlowAlgorithm::kFarneback}}};
+constexpr std::array<std::pair<std::string_view, perception::crowd_flow::FlowAlgorithm>, 2>
+    kFlowAlgorithms{{{"dis", perception::crowd_flow::FlowAlgorithm::kDis},
+                     {"farneback", perception::crowd_flow::FlowAlgorithm::kFarneback}}};
 
 /// Euclidean-cluster neighbour searches by their names in the file.
-constexpr std::array<std::pair<std::string_view, perception::ClusterSearch>, 2> kClusterSearches{{
-    {"grid", perception::ClusterSearch::kGrid},
-    {"kdtree", perception::ClusterSearch::kKdTree},
-}};
+constexpr std::array<std::pair<std::string_view, perception::euclidean_clusters::ClusterSearch>, 2>
+    kClusterSearches{{
+        {"grid", perception::euclidean_clusters::ClusterSearch::kGrid},
+        {"kdtree", perception::euclidean_clusters::ClusterSearch::kKdTree},
+    }};
 
 /// Sensor depth models by their names in the file.
 constexpr std::array<std::pair<std::string_view, render::DepthModel>, 3> kDepthModels{{
@@ -743,7 +745,7 @@ void ParsePerception(const Field& f, Scenario* sc) {
                             "cluster_tolerance_m", "min_points", "merge_distance_m",
                             "min_height_m", "max_height_m", "max_footprint_m", "ground",
                             "search"});
-    perception::EuclideanClustersConfig& c = sc->euclidean_clusters;
+    perception::euclidean_clusters::EuclideanClustersConfig& c = sc->euclidean_clusters;
     if (auto sf = e.Get("search")) c.search = ToChoice(*sf, kClusterSearches);
     Read(e, "max_range_m", &c.max_range_m, OpenClosed(0, 20));
     Read(e, "voxel_m", &c.voxel_m, Closed(0.01, 0.5));
@@ -773,7 +775,7 @@ void ParsePerception(const Field& f, Scenario* sc) {
                             "eps_speed_mps", "min_points", "min_speed_mps", "alpha_m",
                             "extension_m", "change_persistence_s", "costmap_resolution_m",
                             "costmap_extent_m"});
-    crowdflow::CrowdFlowConfig& c = sc->crowd_flow;
+    perception::crowd_flow::CrowdFlowConfig& c = sc->crowd_flow;
     if (auto ff = e.Get("flow")) c.flow = ToChoice(*ff, kFlowAlgorithms);
     Read(e, "step_px", &c.step_px, IntRange{1, 64});
     Read(e, "lab_fill_radius_px", &c.lab_fill_radius_px, IntRange{1, 15});

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "crowds/spawner.h"
-#include "crowdflow/flow_method.h"
-#include "perception/euclidean_clusters.h"
+#include "perception/crowd_flow/flow_method.h"
+#include "perception/euclidean_clusters/euclidean_clusters.h"
 #include "render/depth_sensor.h"
 #include "render/frame_source.h"
 #include "scoring/crowd_score.h"
@@ -32,8 +32,8 @@ struct Scenario {
   crowds::SpawnerConfig spawner;  ///< count 0 = none.
   render::DepthSensorConfig sensor;  ///< sensor.seed derived from `seed` ("sensor" stream).
   std::vector<std::string> methods{"euclidean_clusters"};
-  perception::EuclideanClustersConfig euclidean_clusters;
-  crowdflow::CrowdFlowConfig crowd_flow;
+  perception::euclidean_clusters::EuclideanClustersConfig euclidean_clusters;
+  perception::crowd_flow::CrowdFlowConfig crowd_flow;
   scoring::ScoringConfig scoring;
   bool save_frames = false;
   bool visibility = true;

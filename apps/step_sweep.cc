@@ -11,22 +11,25 @@
 #include "common/format.h"
 #include "common/stats.h"
 #include "common/stopwatch.h"
+#include "perception/crowd_flow/flow_method.h"
 #include "render/frame_source.h"
 
 namespace crowdbench::apps {
+
+namespace crowd_flow = perception::crowd_flow;
 
 StepSweepResult RunStepSweep(const Scenario& scenario, const std::vector<int>& steps, int frames,
                              bool progress) {
   CB_CHECK(!steps.empty(), "step-sweep: no steps");
   StepSweepResult result;
   result.scenario = scenario.name;
-  result.flow = scenario.crowd_flow.flow == crowdflow::FlowAlgorithm::kDis ? "dis" : "farneback";
+  result.flow = scenario.crowd_flow.flow == crowd_flow::FlowAlgorithm::kDis ? "dis" : "farneback";
   result.frames = frames > 0 ? frames : scenario.frame_count();
-  std::vector<std::unique_ptr<crowdflow::CrowdFlowMethod>> methods;
+  std::vector<std::unique_ptr<crowd_flow::CrowdFlowMethod>> methods;
   for (int step : steps) {
-    crowdflow::CrowdFlowConfig c = scenario.crowd_flow;
+    crowd_flow::CrowdFlowConfig c = scenario.crowd_flow;
     c.step_px = step;
-    methods.push_back(std::make_unique<crowdflow::CrowdFlowMethod>(c));
+    methods.push_back(std::make_unique<crowd_flow::CrowdFlowMethod>(c));
   }
   render::FrameSource source(scenario.SourceConfig());
   const scoring::CrowdScoringConfig sc = scenario.CrowdScoring();
@@ -44,7 +47,8 @@ StepSweepResult RunStepSweep(const Scenario& scenario, const std::vector<int>& s
       Stopwatch sw;
       const perception::PerceptionOutput out = methods[k]->Process(frame, previous);
       ms[k].push_back(sw.ElapsedMs());
-      vectors[k].push_back(out.flow.size());
+      const auto* own = out.Extension<crowd_flow::CrowdFlowOutput>();
+      vectors[k].push_back(own ? own->flow.size() : 0);
       scores[k].push_back(scoring::ScoreCrowdFrame(truth, images.agent_index, out, sc));
     }
     if (progress) {

@@ -1,11 +1,18 @@
-# One library per top-level folder: crowdbench_<name>, aliased crowdbench::<name>.
+# One library per folder (perception's methods each have their own): crowdbench_<name>, aliased
+# crowdbench::<name>. Without SOURCES the library is headers only (an INTERFACE target).
 function(crowdbench_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
-  add_library(crowdbench_${name} STATIC ${ARG_SOURCES})
+  if(ARG_SOURCES)
+    add_library(crowdbench_${name} STATIC ${ARG_SOURCES})
+    target_include_directories(crowdbench_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(crowdbench_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+    target_compile_options(crowdbench_${name} PRIVATE -Wall -Wextra)
+  else()
+    add_library(crowdbench_${name} INTERFACE)
+    target_include_directories(crowdbench_${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(crowdbench_${name} INTERFACE ${ARG_PUBLIC_DEPS})
+  endif()
   add_library(crowdbench::${name} ALIAS crowdbench_${name})
-  target_include_directories(crowdbench_${name} PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(crowdbench_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  target_compile_options(crowdbench_${name} PRIVATE -Wall -Wextra)
 endfunction()
 
 # A GoogleTest executable registered with CTest. LABELS: unit | scenario.

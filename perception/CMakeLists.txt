@@ -1,3 +1,4 @@
+# The seam every method shares: the SensorFrame in (render/), the common output (detections,
+# groups, group changes) and the Method interface. Each method is a folder below, its own library.
 crowdbench_add_library(perception
-  SOURCES ground_plane.cc euclidean_clusters.cc hog_people.cc
-  PUBLIC_DEPS crowdbench::render ${CROWDBENCH_PCL_LIBS})
+  PUBLIC_DEPS crowdbench::render Eigen3::Eigen)

@@ -1,9 +1,14 @@
 #pragma once
-// What a perception method reports for one frame. Plain types only: scoring reads this header
-// and never sees the method's internals.
+// What a perception method reports for one frame: the output every method shares. Plain types
+// only: scoring reads this header and never sees the method's internals.
+//
+// A method's own results beyond these (crowd_flow's flow samples, group regions and costmap)
+// travel in `extension`, typed by the method's own header (perception/<method>/); a reader that
+// knows the method asks for them by type: out.Extension<crowd_flow::CrowdFlowOutput>() — null
+// when the output came from another method. This header never names them.
 
 #include <Eigen/Core>
-#include <cstdint>
+#include <any>
 #include <map>
 #include <optional>
 #include <string>
@@ -29,24 +34,6 @@ struct Group {
   Eigen::Vector2d velocity_W{0, 0};
 };
 
-/// One sampled flow vector of a flow-based method (seed 000): where it was measured in the image
-/// and where it lies on the floor.
-struct FlowSample {
-  Eigen::Vector2f start_px{0, 0};  ///< In the previous image.
-  Eigen::Vector2f end_px{0, 0};    ///< In the current image.
-  Eigen::Vector2d start_W{0, 0}, end_W{0, 0};  ///< On the floor, world frame (m).
-  int group = -1;                  ///< Index into PerceptionOutput::groups; -1 noise, -2 static.
-};
-
-/// What a group claims on the floor: its occlusion polygon (the people it may hide) and its
-/// personal-space levels (ascending cost), world frame.
-struct GroupRegion {
-  int group = 0;  ///< Index into PerceptionOutput::groups.
-  std::vector<Eigen::Vector2d> polygon_W;
-  std::vector<double> levels;
-  std::vector<std::vector<Eigen::Vector2d>> personal_space_W;  ///< Per level.
-};
-
 /// A split or merge of tracked groups the method reports (track ids as in Group::id).
 struct GroupChange {
   std::string type;  ///< "split" or "merge".
@@ -54,29 +41,25 @@ struct GroupChange {
   std::vector<int> from_ids, to_ids;
 };
 
-/// A ground-plane cost grid in the world frame (ROS costmap_2d values: 0 free, 254 lethal).
-struct CostGrid {
-  Eigen::Vector2d origin_W{0, 0};  ///< Corner of cell (0, 0).
-  double resolution_m = 0.1;
-  int width = 0, height = 0;
-  std::vector<uint8_t> cost;       ///< Row-major, row = y cell.
-};
-
 struct PerceptionOutput {
   std::vector<Detection> detections;
   std::vector<Group> groups;
+  /// Splits and merges of the method's tracked groups, reported in this frame.
+  std::vector<GroupChange> group_changes;
   /// Milliseconds per internal stage (e.g. "voxel", "ground", "clusters").
   std::map<std::string, double> stage_ms;
   /// Sizes along the way (e.g. "points_valid", "points_voxel", "clusters"), for profiling.
   std::map<std::string, int> counts;
   /// Estimated floor plane n·p + d = 0 in the camera frame, when the method estimates one.
   std::optional<Eigen::Vector4d> ground_C;
-  /// Flow-based methods: the sampled vectors, each group's floor regions, group changes.
-  std::vector<FlowSample> flow;
-  std::vector<GroupRegion> regions;
-  std::vector<GroupChange> group_changes;
-  /// Occlusion polygons as lethal cells, personal space as a cost layer below them.
-  std::optional<CostGrid> costmap;
+  /// The method's own output, of a type its folder declares (empty when it has none).
+  std::any extension;
+
+  /// The method's own output if it is a T, else null.
+  template <typename T>
+  const T* Extension() const {
+    return std::any_cast<T>(&extension);
+  }
 };
 
 }  // namespace crowdbench::perception

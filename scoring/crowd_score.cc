@@ -5,6 +5,8 @@
 #include <limits>
 #include <map>
 
+#include "perception/crowd_flow/output.h"
+
 namespace crowdbench::scoring {
 namespace {
 
@@ -66,9 +68,15 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
   CrowdFrameScore s;
   s.frame = truth.index;
   const int n = static_cast<int>(truth.agents.size());
+  // crowd_flow's own output: its flow vectors and group regions (none for other methods).
+  const auto* own = out.Extension<perception::crowd_flow::CrowdFlowOutput>();
+  const std::vector<perception::crowd_flow::FlowSample> no_flow;
+  const std::vector<perception::crowd_flow::GroupRegion> no_regions;
+  const auto& flow = own ? own->flow : no_flow;
+  const auto& regions = own ? own->regions : no_regions;
   // Which group's vectors land on which agent: votes per (agent, group).
   std::vector<std::map<int, int>> votes(n);
-  for (const perception::FlowSample& f : out.flow) {
+  for (const perception::crowd_flow::FlowSample& f : flow) {
     if (f.group < 0) continue;
     const int u = static_cast<int>(std::lround(f.end_px.x()));
     const int v = static_cast<int>(std::lround(f.end_px.y()));
@@ -79,7 +87,7 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
   // Box detectors (no flow): a person is detected when a box matches theirs, IoU ≥ 0.5, one to
   // one, greedily by IoU (the PASCAL VOC criterion).
   std::vector<bool> box_hit(n, false);
-  if (out.flow.empty()) {
+  if (flow.empty()) {
     struct Pair { double iou; int agent, det; };
     std::vector<Pair> pairs;
     for (int a = 0; a < n; ++a) {
@@ -110,8 +118,8 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
       continue;
     const bool detected = !votes[a].empty() || box_hit[a];
     bool covered = detected;
-    for (size_t g = 0; g < out.regions.size() && !covered; ++g)
-      if (out.regions[g].polygon_W.size() >= 3 && InsidePolygon(out.regions[g].polygon_W, t.p_W))
+    for (size_t g = 0; g < regions.size() && !covered; ++g)
+      if (regions[g].polygon_W.size() >= 3 && InsidePolygon(regions[g].polygon_W, t.p_W))
         covered = true;
     const int band = Band(std::max(0.0, t.visibility));
     s.people += t.persons, s.band_people[band] += t.persons;
@@ -130,7 +138,7 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
 
   // Polygon area and the part of it that holds nobody, on a grid over the polygons' bounds.
   Eigen::Vector2d lo(1e18, 1e18), hi(-1e18, -1e18);
-  for (const auto& r : out.regions)
+  for (const auto& r : regions)
     for (const auto& p : r.polygon_W) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   if (lo.x() < hi.x()) {
     const double cell = config.coverage_cell_m, r2 = config.person_radius_m * config.person_radius_m;
@@ -138,7 +146,7 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
       for (double x = lo.x() + 0.5 * cell; x < hi.x(); x += cell) {
         const Eigen::Vector2d p(x, y);
         bool inside = false;
-        for (const auto& r : out.regions)
+        for (const auto& r : regions)
           if (r.polygon_W.size() >= 3 && InsidePolygon(r.polygon_W, p)) {
             inside = true;
             break;

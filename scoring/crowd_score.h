@@ -8,6 +8,7 @@
 //  - Detected: a flow vector the method put in a group ends on a pixel of theirs (the frame's
 //    segmentation tells whose pixel it is);
 //  - Covered: detected, or their footprint centre lies inside a group's occlusion polygon.
+// The flow vectors and polygons are crowd_flow's own output (PerceptionOutput's extension).
 // For a box detector (no flow vectors, detections with image boxes: the HOG baseline), detected
 // means a box matches theirs with IoU ≥ 0.5, one to one; covered is detected.
 // A push_wheelchair agent counts as its people (AgentTruth::persons).

@@ -8,22 +8,20 @@ target_compile_definitions(cli_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:cro
 add_dependencies(cli_test crowdbench)
 crowdbench_add_test(scenario_runs_test SOURCES scenarios/scenario_runs_test.cc DEPS crowdbench::apps
                     LABEL scenario)
-crowdbench_add_test(euclidean_clusters_test SOURCES perception/euclidean_clusters_test.cc
-                    DEPS crowdbench::perception)
 crowdbench_add_test(crowd_test SOURCES crowds/crowd_test.cc DEPS crowdbench::crowds)
 crowdbench_add_test(crowd_scenario_test SOURCES crowds/crowd_scenario_test.cc DEPS crowdbench::apps
                     LABEL scenario)
 crowdbench_add_test(body_test SOURCES crowds/body_test.cc DEPS crowdbench::render)
 crowdbench_add_test(sensor_check_test SOURCES apps/sensor_check_test.cc DEPS crowdbench::apps
                     LABEL scenario)
-crowdbench_add_test(dbscan_test SOURCES crowdflow/dbscan_test.cc DEPS crowdbench::crowdflow)
-crowdbench_add_test(occlusion_polygon_test SOURCES crowdflow/occlusion_polygon_test.cc
-                    DEPS crowdbench::crowdflow)
-crowdbench_add_test(personal_space_test SOURCES crowdflow/personal_space_test.cc
-                    DEPS crowdbench::crowdflow)
-crowdbench_add_test(lab_fill_test SOURCES crowdflow/lab_fill_test.cc DEPS crowdbench::crowdflow)
-crowdbench_add_test(ground_plane_average_test SOURCES crowdflow/ground_plane_average_test.cc
-                    DEPS crowdbench::crowdflow)
-crowdbench_add_test(group_tracker_test SOURCES crowdflow/group_tracker_test.cc
-                    DEPS crowdbench::crowdflow)
-crowdbench_add_test(crowd_score_test SOURCES scoring/crowd_score_test.cc DEPS crowdbench::scoring)
+crowdbench_add_test(ground_plane_test SOURCES perception/ground_plane/ground_plane_test.cc
+                    DEPS crowdbench::ground_plane)
+crowdbench_add_test(euclidean_clusters_test
+                    SOURCES perception/euclidean_clusters/euclidean_clusters_test.cc
+                    DEPS crowdbench::euclidean_clusters)
+foreach(part dbscan occlusion_polygon personal_space lab_fill ground_plane_average group_tracker)
+  crowdbench_add_test(${part}_test SOURCES perception/crowd_flow/${part}_test.cc
+                      DEPS crowdbench::crowd_flow)
+endforeach()
+crowdbench_add_test(crowd_score_test SOURCES scoring/crowd_score_test.cc
+                    DEPS crowdbench::scoring crowdbench::crowd_flow)

@@ -119,7 +119,7 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(ka.axial_noise, kb.axial_noise);
   EXPECT_EQ(ka.quantisation, kb.quantisation);
   EXPECT_EQ(a.methods, b.methods);
-  const perception::EuclideanClustersConfig &ea = a.euclidean_clusters, &eb = b.euclidean_clusters;
+  const perception::euclidean_clusters::EuclideanClustersConfig &ea = a.euclidean_clusters, &eb = b.euclidean_clusters;
   EXPECT_EQ(ea.max_range_m, eb.max_range_m);
   EXPECT_EQ(ea.voxel_m, eb.voxel_m);
   EXPECT_EQ(ea.min_point_height_m, eb.min_point_height_m);

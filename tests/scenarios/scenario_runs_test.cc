@@ -10,6 +10,7 @@
 #include "apps/scenario.h"
 #include "common/files.h"
 #include "common/rng.h"
+#include "perception/crowd_flow/output.h"
 
 namespace crowdbench::apps {
 namespace {
@@ -123,7 +124,8 @@ TEST(ScenarioRunsTest, LShapedGroupIsOneGroupWithAPartlyHiddenMember) {
 // Seed 000's method on the L-shaped group of its Fig. 1: every person in view is detected or
 // covered, the group comes out as one, and the paper's Farneback flow does as well as DIS.
 TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
-  for (auto flow : {crowdflow::FlowAlgorithm::kDis, crowdflow::FlowAlgorithm::kFarneback}) {
+  using perception::crowd_flow::FlowAlgorithm;
+  for (auto flow : {FlowAlgorithm::kDis, FlowAlgorithm::kFarneback}) {
     Scenario s = LoadScenarioFile("configs/l_shaped_group.yaml");
     s.methods = {"crowd_flow"};
     s.crowd_flow.flow = flow;
@@ -142,8 +144,10 @@ TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
     int frames_with_groups = 0, frames_with_lethal = 0;
     for (const auto& out : r.methods[0].outputs) {
       frames_with_groups += !out.groups.empty();
-      if (out.costmap)
-        frames_with_lethal += std::count(out.costmap->cost.begin(), out.costmap->cost.end(), 254) > 0;
+      const auto* own = out.Extension<perception::crowd_flow::CrowdFlowOutput>();
+      ASSERT_NE(own, nullptr);
+      if (own->costmap)
+        frames_with_lethal += own->costmap->CountAtLeast(perception::crowd_flow::Costmap::kLethal) > 0;
     }
     EXPECT_EQ(frames_with_lethal, frames_with_groups);  // every group's polygon is in the costmap
     EXPECT_GE(frames_with_groups, 35);  // from when the group is within the 6 m range

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "perception/crowd_flow/output.h"
+
 namespace crowdbench::scoring {
 namespace {
 
@@ -47,18 +49,20 @@ TEST(CrowdScoreTest, DetectedCoveredBandsAndFalseCoverage) {
   index(cv::Rect(10, 10, 20, 40)).setTo(0);  // A's pixels
   index(cv::Rect(60, 10, 20, 40)).setTo(2);  // C's pixels
   perception::PerceptionOutput out;
-  perception::FlowSample hit;
+  perception::crowd_flow::CrowdFlowOutput own;  // crowd_flow's vectors and regions
+  perception::crowd_flow::FlowSample hit;
   hit.end_px = {20, 30};
   hit.group = 0;
-  perception::FlowSample noise = hit;
+  perception::crowd_flow::FlowSample noise = hit;
   noise.end_px = {70, 30};
   noise.group = -1;  // on C, but noise: not detected
-  out.flow = {hit, noise};
+  own.flow = {hit, noise};
   out.groups.resize(1);
-  perception::GroupRegion r;
+  perception::crowd_flow::GroupRegion r;
   r.group = 0;
   r.polygon_W = {{1.5, -0.5}, {3.5, -0.5}, {3.5, 0.5}, {1.5, 0.5}};  // 2 m², holds A and B
-  out.regions = {r};
+  own.regions = {r};
+  out.extension = own;
   CrowdScoringConfig c;
   c.range_m = 6.0;
   const CrowdFrameScore s = ScoreCrowdFrame(t, index, out, c);

@@ -1,0 +1,33 @@
+#pragma once
+// Ground plane by RANSAC: the plane whose normal lies within max_tilt_deg of the vertical, fitted
+// to a (down-sampled) cloud in the camera frame. Vertical comes from the sensor's pose, as a
+// robot's IMU or TF would give it (seed 000, Alg. 1 l. 1–3; seed 002, Sec. III-B).
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+namespace crowdbench::perception::ground_plane {
+
+struct GroundPlaneConfig {
+  double distance_threshold_m = 0.1;  ///< Inlier band (seed 002, Sec. III-B: 0.1 m).
+  double max_tilt_deg = 10.0;         ///< Largest angle between the normal and vertical.
+  int max_iterations = 200;
+  double min_inlier_fraction = 0.05;  ///< Fewer inliers than this: no plane.
+};
+
+struct GroundPlane {
+  Eigen::Vector4d coefficients_C{0, 0, 0, 0};  ///< n·p + d = 0, |n| = 1, n pointing up.
+  std::vector<int> inliers;
+};
+
+/// @param up_C the vertical (world +z) expressed in the camera frame.
+/// @return nullopt when no plane satisfies the bounds.
+std::optional<GroundPlane> FitGroundPlane(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                          const Eigen::Vector3d& up_C,
+                                          const GroundPlaneConfig& config);
+
+}  // namespace crowdbench::perception::ground_plane
