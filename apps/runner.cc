@@ -189,16 +189,15 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   }
   video.release();
   run.group_events = source.world().crowd().group_events();
-  std::vector<scoring::ChangeEvent> true_changes;
-  for (const crowds::GroupEvent& e : run.group_events)
-    true_changes.push_back({e.type == crowds::GroupEvent::Type::kSplit, e.time_s});
+  const std::vector<perception::GroupChange> true_changes =
+      scoring::TrueGroupChanges(run.group_events);
   for (auto& m : run.methods) {
     m.summary = scoring::Summarise(m.scores);
     if (!m.groups) continue;
     m.crowd_summary = scoring::SummariseCrowd(m.crowd_scores);
-    std::vector<scoring::ChangeEvent> reported;
+    std::vector<perception::GroupChange> reported;
     for (const auto& out : m.outputs)
-      for (const auto& c : out.group_changes) reported.push_back({c.type == "split", c.t_s});
+      reported.insert(reported.end(), out.group_changes.begin(), out.group_changes.end());
     m.crowd_summary.changes = scoring::ScoreChanges(true_changes, reported);
   }
   for (int r = 0; r < render::kInvalidReasonCount; ++r)

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "perception/group_change.h"
+
 namespace crowdbench::perception {
 
 struct Detection {
@@ -32,13 +34,6 @@ struct Group {
   std::vector<int> members;  ///< Indices into PerceptionOutput::detections.
   Eigen::Vector2d centroid_W{0, 0};
   Eigen::Vector2d velocity_W{0, 0};
-};
-
-/// A split or merge of tracked groups the method reports (track ids as in Group::id).
-struct GroupChange {
-  std::string type;  ///< "split" or "merge".
-  double t_s = 0;
-  std::vector<int> from_ids, to_ids;
 };
 
 struct PerceptionOutput {

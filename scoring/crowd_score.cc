@@ -165,18 +165,29 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
   return s;
 }
 
-ChangeScore ScoreChanges(const std::vector<ChangeEvent>& truth,
-                         const std::vector<ChangeEvent>& reported, double window_s) {
+std::vector<perception::GroupChange> TrueGroupChanges(
+    const std::vector<crowds::GroupEvent>& events) {
+  std::vector<perception::GroupChange> out;
+  for (const crowds::GroupEvent& e : events)
+    out.push_back({e.type == crowds::GroupEvent::Type::kSplit ? perception::GroupChangeType::kSplit
+                                                              : perception::GroupChangeType::kMerge,
+                   e.time_s, e.from_groups, e.into_groups});
+  return out;
+}
+
+ChangeScore ScoreChanges(const std::vector<perception::GroupChange>& truth,
+                         const std::vector<perception::GroupChange>& reported, double window_s) {
   ChangeScore c;
   c.truth = static_cast<int>(truth.size());
   c.reported = static_cast<int>(reported.size());
-  auto near = [&](const ChangeEvent& e, const std::vector<ChangeEvent>& others) {
-    for (const ChangeEvent& o : others)
-      if (o.split == e.split && std::abs(o.t_s - e.t_s) <= window_s) return true;
+  auto near = [&](const perception::GroupChange& e,
+                  const std::vector<perception::GroupChange>& others) {
+    for (const perception::GroupChange& o : others)
+      if (o.type == e.type && std::abs(o.t_s - e.t_s) <= window_s) return true;
     return false;
   };
-  for (const ChangeEvent& e : truth) c.truth_found += near(e, reported);
-  for (const ChangeEvent& e : reported) c.reported_true += near(e, truth);
+  for (const perception::GroupChange& e : truth) c.truth_found += near(e, reported);
+  for (const perception::GroupChange& e : reported) c.reported_true += near(e, truth);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   c.recall = c.truth ? static_cast<double>(c.truth_found) / c.truth : nan;
   c.precision = c.reported ? static_cast<double>(c.reported_true) / c.reported : nan;

@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "crowds/crowd.h"
 #include "perception/output.h"
 #include "sim/ground_truth.h"
 
@@ -44,13 +45,6 @@ struct CrowdFrameScore {
   int ari_agents = 0;
 };
 
-/// A split or merge, of the method's tracks or of the motion model's groups (join counts as a
-/// merge: a person taken into a group).
-struct ChangeEvent {
-  bool split = true;
-  double t_s = 0;
-};
-
 struct ChangeScore {
   int truth = 0, reported = 0;
   int truth_found = 0;     ///< Truth events with a reported one of the same kind within the window.
@@ -73,10 +67,17 @@ struct CrowdSummary {
   ChangeScore changes;        ///< Filled by the caller (needs the whole run's events).
 };
 
+/// The motion model's group events as group changes, where scoring compares them with a
+/// method's: split → split; merge and join (a person taken into a group) → merge; from_ids and
+/// to_ids are the model's group ids (from_groups, into_groups).
+std::vector<perception::GroupChange> TrueGroupChanges(
+    const std::vector<crowds::GroupEvent>& events);
+
 /// Precision and recall of reported splits and merges against the true ones, each matched to
-/// any event of the same kind within window_s (seed 000 gives no protocol: 1 s here).
-ChangeScore ScoreChanges(const std::vector<ChangeEvent>& truth,
-                         const std::vector<ChangeEvent>& reported, double window_s = 1.0);
+/// any change of the same type within window_s (seed 000 gives no protocol: 1 s here).
+ChangeScore ScoreChanges(const std::vector<perception::GroupChange>& truth,
+                         const std::vector<perception::GroupChange>& reported,
+                         double window_s = 1.0);
 
 /// @param agent_index the frame's segmentation (render::TruthImages::agent_index).
 CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& agent_index,

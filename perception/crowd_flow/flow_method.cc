@@ -183,13 +183,13 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
   const GroupTrackerUpdate tracked = tracker_.Update(current.t_s, observations);
   for (size_t g = 0; g < out.groups.size(); ++g) out.groups[g].id = tracked.ids[g];
   for (const GroupEvent& e : tracked.events)
-    if (e.type == GroupEventType::kSplit || e.type == GroupEventType::kMerge)
-      pending_changes_.push_back(e);
+    if (std::optional<perception::GroupChange> change = AsGroupChange(e))
+      pending_changes_.push_back(std::move(*change));
   // Confirm the changes whose resulting groups have all lasted change_persistence_s; drop those
   // where one of them has ended before.
   const std::set<int> alive(tracked.ids.begin(), tracked.ids.end());
-  std::vector<GroupEvent> still_pending;
-  for (const GroupEvent& e : pending_changes_) {
+  std::vector<perception::GroupChange> still_pending;
+  for (const perception::GroupChange& e : pending_changes_) {
     const bool all_alive = std::all_of(e.to_ids.begin(), e.to_ids.end(),
                                        [&](int id) { return alive.count(id) > 0; });
     if (!all_alive) continue;
@@ -197,8 +197,7 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
       still_pending.push_back(e);
       continue;
     }
-    out.group_changes.push_back({e.type == GroupEventType::kSplit ? "split" : "merge", e.t_s,
-                                 e.from_ids, e.to_ids});
+    out.group_changes.push_back(e);
   }
   pending_changes_ = std::move(still_pending);
   for (size_t i = 0; i < samples.size(); ++i) samples[i].group = clusters.labels[i];

@@ -73,7 +73,7 @@ class CrowdFlowMethod : public perception::Method {
   GroupTracker tracker_;
   cv::Ptr<cv::DISOpticalFlow> dis_;
   cv::Mat previous_grey_, previous_lab_;
-  std::vector<GroupEvent> pending_changes_;
+  std::vector<perception::GroupChange> pending_changes_;  ///< Not yet lasted long enough.
   int previous_index_ = -1;
 };
 

@@ -78,6 +78,14 @@ const char* ToString(GroupEventType type) {
   return "?";
 }
 
+std::optional<perception::GroupChange> AsGroupChange(const GroupEvent& e) {
+  using perception::GroupChangeType;
+  if (e.type != GroupEventType::kSplit && e.type != GroupEventType::kMerge) return std::nullopt;
+  return perception::GroupChange{
+      e.type == GroupEventType::kSplit ? GroupChangeType::kSplit : GroupChangeType::kMerge, e.t_s,
+      e.from_ids, e.to_ids};
+}
+
 void GroupTrackerConfig::Validate() const {
   CB_CHECK(link_distance_m > 0, "group_tracker.link_distance_m must be > 0, got "
                                     << link_distance_m);

@@ -21,10 +21,14 @@
 //   P ≥ 2, C = 1: merge — the group keeps the id of the largest previous group;
 //   P ≥ 2, C ≥ 2: regroup — the largest current group keeps the id of the largest previous one.
 // Events list from_ids (previous ids, ascending) and to_ids (current ids, in current-group order).
+// Splits and merges leave the tracker as perception::GroupChange (AsGroupChange), the type the
+// method reports and scoring compares; births, deaths and regroups stay the tracker's own.
 
 #include <Eigen/Core>
 #include <optional>
 #include <vector>
+
+#include "perception/group_change.h"
 
 namespace crowdbench::perception::crowd_flow {
 
@@ -44,6 +48,9 @@ struct GroupEvent {
   std::vector<int> from_ids;  ///< Track ids of the previous frame.
   std::vector<int> to_ids;    ///< Track ids of the current frame.
 };
+
+/// A split or merge as the shared group-change type; nullopt for births, deaths and regroups.
+std::optional<perception::GroupChange> AsGroupChange(const GroupEvent& event);
 
 struct GroupTrackerConfig {
   double link_distance_m = 0.3;  ///< Point-to-point distance that counts as overlap.

@@ -110,14 +110,39 @@ TEST(CrowdScoreTest, BoxDetectorsMatchByIntersectionOverUnion) {
 }
 
 TEST(CrowdScoreTest, SplitsAndMergesWithinOneSecond) {
-  const std::vector<ChangeEvent> truth{{true, 5.0}, {false, 9.0}};
-  const std::vector<ChangeEvent> reported{{true, 5.6}, {true, 9.2}, {false, 10.5}};
+  using enum perception::GroupChangeType;
+  auto at = [](perception::GroupChangeType type, double t_s) {
+    return perception::GroupChange{type, t_s, {}, {}};
+  };
+  const std::vector<perception::GroupChange> truth{at(kSplit, 5.0), at(kMerge, 9.0)};
+  const std::vector<perception::GroupChange> reported{at(kSplit, 5.6), at(kSplit, 9.2),
+                                                      at(kMerge, 10.5)};
   const ChangeScore c = ScoreChanges(truth, reported);
   EXPECT_EQ(c.truth_found, 1);     // the split; the merge's report is 1.5 s late
   EXPECT_EQ(c.reported_true, 1);   // the split at 9.2 s matches no true split
   EXPECT_DOUBLE_EQ(c.recall, 0.5);
   EXPECT_NEAR(c.precision, 1.0 / 3, 1e-12);
   EXPECT_DOUBLE_EQ(ScoreChanges(truth, reported, 2.0).recall, 1.0);
+}
+
+// The motion model's events become group changes of the same kind; a join is a merge.
+TEST(CrowdScoreTest, TrueGroupChangesFromTheMotionModel) {
+  using Type = crowds::GroupEvent::Type;
+  auto event = [](Type type, double t_s, std::vector<int> from, std::vector<int> into) {
+    crowds::GroupEvent e;
+    e.type = type, e.time_s = t_s, e.from_groups = std::move(from), e.into_groups = std::move(into);
+    return e;
+  };
+  const std::vector<perception::GroupChange> c = TrueGroupChanges(
+      {event(Type::kSplit, 6, {1}, {1, 4}), event(Type::kMerge, 8, {2, 3}, {2}),
+       event(Type::kJoin, 9, {-1}, {1})});
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0].type, perception::GroupChangeType::kSplit);
+  EXPECT_EQ(c[0].to_ids, std::vector<int>({1, 4}));
+  EXPECT_EQ(c[1].type, perception::GroupChangeType::kMerge);
+  EXPECT_EQ(c[1].from_ids, std::vector<int>({2, 3}));
+  EXPECT_EQ(c[2].type, perception::GroupChangeType::kMerge);
+  EXPECT_DOUBLE_EQ(c[2].t_s, 9.0);
 }
 
 }  // namespace

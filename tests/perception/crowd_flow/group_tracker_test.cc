@@ -66,6 +66,15 @@ TEST(GroupTrackerTest, SplitThenMerge) {
   EXPECT_NEAR(h[3].t_s, 0.6, 1e-12);
   EXPECT_EQ(h[3].from_ids, std::vector<int>({1, 2}));
   EXPECT_EQ(h[3].to_ids, std::vector<int>({1}));
+  // Splits and merges leave the tracker as the shared type; births do not.
+  EXPECT_FALSE(AsGroupChange(h[0]).has_value());
+  const std::optional<perception::GroupChange> split = AsGroupChange(h[2]);
+  const std::optional<perception::GroupChange> merge = AsGroupChange(h[3]);
+  ASSERT_TRUE(split && merge);
+  EXPECT_EQ(split->type, perception::GroupChangeType::kSplit);
+  EXPECT_EQ(split->to_ids, h[2].to_ids);
+  EXPECT_EQ(merge->type, perception::GroupChangeType::kMerge);
+  EXPECT_DOUBLE_EQ(merge->t_s, h[3].t_s);
   // Ids frame by frame.
   const std::vector<std::vector<int>> gt_ids = {{0, 1}, {0, 1}, {0, 1}, {0, 2, 1},
                                                 {0, 2, 1}, {0, 2, 1}, {0, 1}, {0, 1}};
