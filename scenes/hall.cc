@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/format.h"
+#include "common/geometry.h"
 
 namespace crowdbench::scenes {
 
@@ -54,8 +55,7 @@ MjcfFragments HallMjcf(const HallConfig& c) {
   for (size_t i = 0; i < c.pillars.size(); ++i) {
     const Pillar& p = c.pillars[i];
     CB_CHECK(p.radius_m > 0.0, "scene.pillars[" << i << "].radius_m must be > 0");
-    CB_CHECK((p.center_m.array() > c.min_m.array()).all() &&
-                 (p.center_m.array() < c.max_m.array()).all(),
+    CB_CHECK(InsideBoxOpen(p.center_m, c.min_m, c.max_m),
              "scene.pillars[" << i << "] lies outside the hall");
     out.worldbody += Format(
         "<geom name=\"pillar_%zu\" type=\"cylinder\" pos=\"%g %g %g\" size=\"%g %g\" "

@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "common/geometry.h"
 #include "perception/crowd_flow/output.h"
 
 namespace crowdbench::scoring {
@@ -12,17 +13,6 @@ namespace {
 
 int Band(double visibility) {
   return std::clamp(static_cast<int>(visibility * kVisibilityBands), 0, kVisibilityBands - 1);
-}
-
-bool InsidePolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
-  bool inside = false;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Eigen::Vector2d &a = poly[i], &b = poly[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
-      inside = !inside;
-  }
-  return inside;
 }
 
 double Choose2(double n) { return n * (n - 1) / 2; }
@@ -119,7 +109,7 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
     const bool detected = !votes[a].empty() || box_hit[a];
     bool covered = detected;
     for (size_t g = 0; g < regions.size() && !covered; ++g)
-      if (regions[g].polygon_W.size() >= 3 && InsidePolygon(regions[g].polygon_W, t.p_W))
+      if (regions[g].polygon_W.size() >= 3 && PointInPolygon(regions[g].polygon_W, t.p_W))
         covered = true;
     const int band = Band(std::max(0.0, t.visibility));
     s.people += t.persons, s.band_people[band] += t.persons;
@@ -147,7 +137,7 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
         const Eigen::Vector2d p(x, y);
         bool inside = false;
         for (const auto& r : regions)
-          if (r.polygon_W.size() >= 3 && InsidePolygon(r.polygon_W, p)) {
+          if (r.polygon_W.size() >= 3 && PointInPolygon(r.polygon_W, p)) {
             inside = true;
             break;
           }

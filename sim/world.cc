@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "common/error.h"
+#include "common/geometry.h"
 #include "common/rng.h"
 #include "crowds/body.h"
 #include "crowds/kinds.h"
@@ -53,8 +54,7 @@ std::string BuildMjcf(const WorldConfig& c) {
            "sensor image size must lie in [16, 4096] px");
   const scenes::MjcfFragments hall = scenes::HallMjcf(c.hall);
   const Eigen::Vector2d& cam_xy = c.camera.position_m;
-  CB_CHECK((cam_xy.array() > c.hall.min_m.array()).all() &&
-               (cam_xy.array() < c.hall.max_m.array()).all() && c.camera.height_m > 0 &&
+  CB_CHECK(InsideBoxOpen(cam_xy, c.hall.min_m, c.hall.max_m) && c.camera.height_m > 0 &&
                c.camera.height_m < c.hall.wall_height_m,
            "sensor.position_m and height_m must lie inside the hall");
   const double extent = scenes::HallExtent(c.hall);

@@ -1,3 +1,4 @@
+crowdbench_add_test(geometry_test SOURCES common/geometry_test.cc DEPS crowdbench::common)
 crowdbench_add_test(motion_test SOURCES crowds/motion_test.cc DEPS crowdbench::crowds)
 crowdbench_add_test(score_test SOURCES scoring/score_test.cc DEPS crowdbench::scoring)
 crowdbench_add_test(depth_sensor_test SOURCES render/depth_sensor_test.cc DEPS crowdbench::render)

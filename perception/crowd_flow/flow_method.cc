@@ -8,6 +8,7 @@
 #include "common/error.h"
 #include "common/stopwatch.h"
 #include "perception/crowd_flow/lab_fill.h"
+#include "perception/ground_plane/ground_plane.h"
 
 namespace crowdbench::perception::crowd_flow {
 namespace {
@@ -63,7 +64,7 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
   xyz.reserve(current.cloud->size());
   for (const auto& p : current.cloud->points)
     if (std::isfinite(p.z)) xyz.push_back({p.x, p.y, p.z});
-  const Eigen::Vector3d up_C = current.X_WC.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_C = ground_plane::UpInCamera(current.X_WC);
   const std::optional<Eigen::Vector4d> plane = ground_.Update(xyz, up_C);
   if (plane) out.ground_C = *plane;
   out.stage_ms["ground"] = sw.Lap();

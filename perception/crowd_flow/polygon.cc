@@ -78,18 +78,6 @@ std::vector<Polygon2> ConcaveHullRings(const std::vector<Eigen::Vector2d>& point
   return result;
 }
 
-bool PointInPolygon(const Polygon2& poly, const Eigen::Vector2d& p) {
-  bool inside = false;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Eigen::Vector2d& a = poly[i];
-    const Eigen::Vector2d& b = poly[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
-      inside = !inside;
-  }
-  return inside;
-}
-
 bool PolygonCovers(const Polygon2& poly, const Eigen::Vector2d& p, double tol_m) {
   if (poly.empty()) return false;
   if (PointInPolygon(poly, p)) return true;
@@ -100,13 +88,6 @@ bool PolygonCovers(const Polygon2& poly, const Eigen::Vector2d& p, double tol_m)
     if ((poly[j] + t * ab - p).norm() <= tol_m) return true;
   }
   return false;
-}
-
-double SignedArea(const Polygon2& poly) {
-  double twice = 0;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
-    twice += poly[j].x() * poly[i].y() - poly[i].x() * poly[j].y();
-  return 0.5 * twice;
 }
 
 namespace {

@@ -1,5 +1,6 @@
 #pragma once
-// Plane polygons for the crowd stages: hulls, point-in-polygon, area, simplicity.
+// Plane polygons for the crowd stages: hulls, coverage with a tolerance, simplicity.
+// Point-in-polygon and the signed area are common/geometry.h's (PointInPolygon, SignedArea).
 //
 // A polygon is its vertices in order (2D, metres, in the caller's frame), the closing edge
 // implied; nothing here assumes a frame beyond "x, y in one plane".
@@ -7,9 +8,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-namespace crowdbench::perception::crowd_flow {
+#include "common/geometry.h"
 
-using Polygon2 = std::vector<Eigen::Vector2d>;
+namespace crowdbench::perception::crowd_flow {
 
 /// Convex hull, counter-clockwise, no collinear vertices (Andrew's monotone chain). Fewer than 3
 /// distinct points, or all collinear: the extreme points (1 or 2 vertices).
@@ -23,14 +24,8 @@ Polygon2 ConvexHull(std::vector<Eigen::Vector2d> points);
 /// would only complain), or every triangle too large.
 std::vector<Polygon2> ConcaveHullRings(const std::vector<Eigen::Vector2d>& points, double alpha_m);
 
-/// Even–odd rule; points on the boundary may fall either way.
-bool PointInPolygon(const Polygon2& polygon, const Eigen::Vector2d& p);
-
 /// Inside, or within tol_m of the boundary (where the even–odd rule may go either way).
 bool PolygonCovers(const Polygon2& polygon, const Eigen::Vector2d& p, double tol_m = 1e-9);
-
-/// Shoelace area, positive when counter-clockwise.
-double SignedArea(const Polygon2& polygon);
 
 /// True when no two non-adjacent edges touch and no adjacent edges overlap (O(n²); for checks).
 bool IsSimplePolygon(const Polygon2& polygon);

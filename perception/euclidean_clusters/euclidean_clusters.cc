@@ -143,7 +143,7 @@ PerceptionOutput EuclideanClusters::Process(const render::SensorFrame& frame,
   out.counts["points_voxel"] = static_cast<int>(down.size());
 
   // 3. Ground plane.
-  const Eigen::Vector3d up_C = frame.X_WC.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_C = ground_plane::UpInCamera(frame.X_WC);
   if (auto plane = ground_plane::FitGroundPlane(down, up_C, config_.ground)) last_plane_C_ = plane->coefficients_C;
   out.stage_ms["ground"] = sw.Lap();
   if (!last_plane_C_) return out;

@@ -7,6 +7,7 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <optional>
 #include <vector>
 
@@ -24,7 +25,12 @@ struct GroundPlane {
   std::vector<int> inliers;
 };
 
-/// @param up_C the vertical (world +z) expressed in the camera frame.
+/// The vertical (world +z) in the camera frame C, from the sensor's pose X_WC.
+inline Eigen::Vector3d UpInCamera(const Eigen::Isometry3d& X_WC) {
+  return X_WC.linear().transpose() * Eigen::Vector3d::UnitZ();
+}
+
+/// @param up_C the vertical (world +z) expressed in the camera frame (UpInCamera).
 /// @return nullopt when no plane satisfies the bounds.
 std::optional<GroundPlane> FitGroundPlane(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                           const Eigen::Vector3d& up_C,
