@@ -172,9 +172,11 @@ int main(int argc, char** argv) {
     }
     if (*sweep) {
       Loaded l = Load(sweep_path, std::nullopt);
-      if (sweep_flow == "dis") l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kDis;
-      if (sweep_flow == "farneback")
-        l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kFarneback;
+      namespace crowd_flow = cb::perception::crowd_flow;
+      auto& flow_config =
+          l.scenario.method_configs.Get<crowd_flow::CrowdFlowConfig>(crowd_flow::kMethodName);
+      if (sweep_flow == "dis") flow_config.flow = crowd_flow::FlowAlgorithm::kDis;
+      if (sweep_flow == "farneback") flow_config.flow = crowd_flow::FlowAlgorithm::kFarneback;
       const std::string dir = sweep_dir.empty() ? "runs/" + l.scenario.name + "_step_sweep" : sweep_dir;
       cb::CheckOutputDir(dir, sweep_force);
       const cb::apps::StepSweepResult r =

@@ -10,24 +10,22 @@
 #include <opencv2/videoio.hpp>
 
 #include "apps/pictures.h"
-#include "perception/hog_people.h"
 #include "apps/report.h"
 #include "common/error.h"
 #include "common/files.h"
 #include "common/stopwatch.h"
-#include "perception/euclidean_clusters.h"
+#include "apps/methods.h"
+#include "perception/crowd_flow/output.h"
 #include "render/frame_source.h"
 
 namespace crowdbench::apps {
 namespace fs = std::filesystem;
 namespace {
 
-std::unique_ptr<perception::Method> MakeMethod(const std::string& name, const Scenario& s) {
-  if (name == "euclidean_clusters")
-    return std::make_unique<perception::EuclideanClusters>(s.euclidean_clusters);
-  if (name == "crowd_flow") return std::make_unique<crowdflow::CrowdFlowMethod>(s.crowd_flow);
-  if (name == "hog") return std::make_unique<perception::HogPeople>(perception::HogPeopleConfig{});
-  CB_FAIL("unknown perception method '" << name << "' (allowed: euclidean_clusters, crowd_flow, hog)");
+const perception::MethodInfo& MethodOf(const std::string& name) {
+  const perception::MethodInfo* info = BuiltInMethods().Find(name);
+  CB_CHECK(info != nullptr, "unknown perception method '" << name << "'");
+  return *info;
 }
 
 void Progress(int done, int total, double elapsed_s) {
@@ -75,8 +73,9 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   // Methods are built (and their configs checked) before anything is written.
   std::vector<std::unique_ptr<perception::Method>> methods;
   for (const std::string& name : scenario.methods) {
-    methods.push_back(MakeMethod(name, scenario));
-    run.methods.push_back({name, {}, {}, {}, name == "crowd_flow" || name == "hog", {}, {}});
+    const perception::MethodInfo& info = MethodOf(name);
+    methods.push_back(info.make(scenario.method_configs.At(name)));
+    run.methods.push_back({name, {}, {}, {}, info.capabilities.reports_groups, {}, {}});
   }
   // Results go to a temporary folder beside the output and are renamed into place at the end.
   if (writing) staged.emplace(options.out_dir, options.force);
@@ -161,7 +160,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
       WritePng(dir / (std::string(stem) + "_topdown.png"),
                DrawTopDown(scenario, truth, out, score));
       for (const MethodRun& m : run.methods) {
-        if (!m.groups || m.name != "crowd_flow") continue;
+        if (m.outputs.back().Extension<perception::crowd_flow::CrowdFlowOutput>() == nullptr) continue;
         const cv::Mat flow_img = DrawFlowOverlay(frame, m.outputs.back());
         const cv::Mat groups_img = DrawGroupsTopDown(scenario, truth, m.outputs.back());
         WritePng(dir / (std::string(stem) + "_flow.png"), flow_img);
@@ -172,7 +171,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
         cv::Mat both;
         cv::hconcat(flow_img, side, both);
         if (!video.isOpened()) {
-          const fs::path path = dir.parent_path() / "crowd_flow.avi";
+          const fs::path path = dir.parent_path() / (m.name + ".avi");
           video.open(path.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
                      scenario.frame_rate_hz, both.size());
           CB_CHECK(video.isOpened(), "cannot write " << path.string());
@@ -186,16 +185,15 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   }
   video.release();
   run.group_events = source.world().crowd().group_events();
-  std::vector<scoring::ChangeEvent> true_changes;
-  for (const crowds::GroupEvent& e : run.group_events)
-    true_changes.push_back({e.type == crowds::GroupEvent::Type::kSplit, e.time_s});
+  const std::vector<perception::GroupChange> true_changes =
+      scoring::TrueGroupChanges(run.group_events);
   for (auto& m : run.methods) {
     m.summary = scoring::Summarise(m.scores);
     if (!m.groups) continue;
     m.crowd_summary = scoring::SummariseCrowd(m.crowd_scores);
-    std::vector<scoring::ChangeEvent> reported;
+    std::vector<perception::GroupChange> reported;
     for (const auto& out : m.outputs)
-      for (const auto& c : out.group_changes) reported.push_back({c.type == "split", c.t_s});
+      reported.insert(reported.end(), out.group_changes.begin(), out.group_changes.end());
     m.crowd_summary.changes = scoring::ScoreChanges(true_changes, reported);
   }
   for (int r = 0; r < render::kInvalidReasonCount; ++r)

@@ -10,6 +10,7 @@
 
 #include "common/config_yaml.h"
 #include "common/error.h"
+#include "common/geometry.h"
 #include "common/files.h"
 #include "common/rng.h"
 #include "crowds/agent.h"
@@ -59,7 +60,7 @@ struct Context {
 };
 
 bool InsideHall(const Eigen::Vector2d& p, const scenes::HallConfig& hall) {
-  return (p.array() >= hall.min_m.array()).all() && (p.array() <= hall.max_m.array()).all();
+  return InsideBoxClosed(p, hall.min_m, hall.max_m);
 }
 
 /// Clips a polygon to the hall's rectangle (Sutherland–Hodgman, one side at a time).
@@ -222,85 +223,25 @@ struct DensityEntry {
 };
 
 // ---------------------------------------------------------------------------------------------
-// The perception methods' keys.
-
-constexpr std::array<std::string_view, 3> kMethodNames{"euclidean_clusters", "crowd_flow", "hog"};
-constexpr std::array<std::pair<std::string_view, crowdflow::FlowAlgorithm>, 2> kFlowAlgorithms{{
-    {"dis", crowdflow::FlowAlgorithm::kDis}, {"farneback", crowdflow::FlowAlgorithm::kFarneback}}};
-constexpr std::array<std::pair<std::string_view, perception::ClusterSearch>, 2> kClusterSearches{{
-    {"grid", perception::ClusterSearch::kGrid}, {"kdtree", perception::ClusterSearch::kKdTree}}};
-
-void SerializeGround(Archive& a, perception::GroundPlaneConfig* c) {
-  a.Visit({"distance_threshold_m", "inlier band of the RANSAC plane"}, &c->distance_threshold_m,
-          OpenClosed(0, 1));
-  a.Visit({"max_tilt_deg", "largest angle between its normal and vertical"}, &c->max_tilt_deg,
-          Closed(0, 90));
-  a.Visit({"max_iterations", "RANSAC iterations"}, &c->max_iterations, IntRange{1, 100000});
-  a.Visit({"min_inlier_fraction", "fewer inliers: no plane"}, &c->min_inlier_fraction, Closed(0, 1));
-}
-
-void SerializeEuclidean(Archive& a, perception::EuclideanClustersConfig* c) {
-  a.Visit({"max_range_m", "points farther are left out"}, &c->max_range_m, OpenClosed(0, 20));
-  a.Visit({"voxel_m", "voxel grid leaf"}, &c->voxel_m, Closed(0.01, 0.5));
-  a.Visit({"min_point_height_m", "points below this height above the floor go"},
-          &c->min_point_height_m, Closed(0, 3));
-  a.Visit({"max_point_height_m", "and above this"}, &c->max_point_height_m, OpenClosed(0, 5));
-  a.Visit({"cluster_tolerance_m", "Euclidean clustering distance"}, &c->cluster_tolerance_m,
-          OpenClosed(0, 1));
-  a.Visit({"min_points", "smallest cluster"}, &c->min_points, IntRange{1, 100000});
-  a.Visit({"merge_distance_m", "clusters whose floor centroids are closer are merged"},
-          &c->merge_distance_m, Closed(0, 2));
-  a.Visit({"min_height_m", "lowest top of a person"}, &c->min_height_m, Closed(0, 3));
-  a.Visit({"max_height_m", "highest top of a person"}, &c->max_height_m, OpenClosed(0, 3));
-  a.Visit({"max_footprint_m", "widest footprint of a person"}, &c->max_footprint_m,
-          OpenClosed(0, 5));
-  a.VisitSection({"ground", "the RANSAC ground plane"},
-                 [c](Archive& g) { SerializeGround(g, &c->ground); });
-  config::VisitEnum<perception::ClusterSearch>(a, {"search", "neighbour search"}, &c->search,
-                                               kClusterSearches);
-  a.CheckLess("min_point_height_m", c->min_point_height_m, "max_point_height_m",
-              c->max_point_height_m);
-  a.CheckLess("min_height_m", c->min_height_m, "max_height_m", c->max_height_m);
-}
-
-void SerializeCrowdFlow(Archive& a, crowdflow::CrowdFlowConfig* c) {
-  config::VisitEnum<crowdflow::FlowAlgorithm>(a, {"flow", "dense optical flow"}, &c->flow,
-                                              kFlowAlgorithms);
-  a.Visit({"step_px", "every n-th row and column"}, &c->step_px, IntRange{1, 64});
-  a.Visit({"lab_fill_radius_px", "k of the L*a*b* fill"}, &c->lab_fill_radius_px, IntRange{1, 15});
-  a.Visit({"robot_height_m", "points above are removed"}, &c->robot_height_m, OpenClosed(0, 3));
-  a.Visit({"min_height_m", "points below are removed"}, &c->min_height_m, Closed(0, 1));
-  a.Visit({"max_range_m", "farther points are left out"}, &c->max_range_m, OpenClosed(0, 20));
-  a.Visit({"eps_distance_m", "DBSCAN distance"}, &c->dbscan.eps_distance_m, OpenClosed(0, 5));
-  double heading_deg = c->dbscan.eps_heading_rad * 180.0 / M_PI;
-  a.Visit({"eps_heading_deg", "DBSCAN heading difference"}, &heading_deg, OpenClosed(0, 180));
-  if (a.Reading() && a.Given("eps_heading_deg")) c->dbscan.eps_heading_rad = heading_deg * M_PI / 180.0;
-  a.Visit({"eps_speed_mps", "DBSCAN speed difference"}, &c->dbscan.eps_speed_mps, OpenClosed(0, 5));
-  a.Visit({"min_points", "DBSCAN core size"}, &c->dbscan.min_points, IntRange{1, 10000});
-  a.Visit({"min_speed_mps", "slower vectors are static"}, &c->dbscan.min_speed_mps, Closed(0, 5));
-  a.Visit({"alpha_m", "concave hull alpha"}, &c->polygon.alpha_m, OpenClosed(0, 5));
-  a.Visit({"extension_m", "occlusion polygon extension"}, &c->polygon.extension_m, Closed(0, 10));
-  a.Visit({"change_persistence_s", "splits and merges reported once they last this long"},
-          &c->change_persistence_s, Closed(0, 60));
-  a.Visit({"costmap_resolution_m", "costmap cell"}, &c->costmap_resolution_m, Closed(0.01, 1));
-  a.Visit({"costmap_extent_m", "costmap reach"}, &c->costmap_extent_m, OpenClosed(0, 40));
-  a.CheckLess("min_height_m", c->min_height_m, "robot_height_m", c->robot_height_m);
-}
+// The perception methods: the list to run, and each registered method's own section.
 
 void SerializePerception(Archive& a, Scenario* sc) {
-  a.VisitNames({"methods", "methods to run, each at most once ([]: none): euclidean_clusters, crowd_flow, hog"}, &sc->methods);
+  const perception::MethodRegistry& registry = BuiltInMethods();
+  const std::vector<std::string> names = registry.Names();
+  const std::string meaning = "methods to run, each at most once ([]: none): " + config::Join(names);
+  a.VisitNames({"methods", meaning}, &sc->methods);
   for (size_t i = 0; i < sc->methods.size(); ++i) {
     const std::string& name = sc->methods[i];
     const std::string at = "methods[" + std::to_string(i) + "]";
-    a.Check(std::count(kMethodNames.begin(), kMethodNames.end(), name) > 0, at,
-            "unknown method \"" + name + "\" (allowed: " + config::Join(kMethodNames) + ")");
+    a.Check(registry.Find(name) != nullptr, at,
+            "unknown method \"" + name + "\" (allowed: " + config::Join(names) + ")");
     a.Check(std::count(sc->methods.begin(), sc->methods.begin() + i, name) == 0, at,
             "method \"" + name + "\" is listed twice");
   }
-  a.VisitSection({"euclidean_clusters", "the Euclidean-cluster baseline"},
-                 [sc](Archive& e) { SerializeEuclidean(e, &sc->euclidean_clusters); });
-  a.VisitSection({"crowd_flow", "seed 000's crowd method"},
-                 [sc](Archive& e) { SerializeCrowdFlow(e, &sc->crowd_flow); });
+  for (const perception::MethodInfo& m : registry.methods()) {
+    perception::MethodConfig* config = &sc->method_configs.At(m.name);
+    a.VisitSection({m.name, m.summary}, [config](Archive& s) { config->Serialize(s); });
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

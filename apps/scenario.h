@@ -9,10 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "apps/methods.h"
 #include "common/config_schema.h"
 #include "crowds/spawner.h"
-#include "crowdflow/flow_method.h"
-#include "perception/euclidean_clusters.h"
+#include "perception/crowd_flow/flow_method.h"
+#include "perception/euclidean_clusters/euclidean_clusters.h"
 #include "render/depth_sensor.h"
 #include "render/frame_source.h"
 #include "scoring/crowd_score.h"
@@ -32,9 +33,10 @@ struct Scenario {
   sim::WorldConfig world;
   crowds::SpawnerConfig spawner;  ///< count 0 = none.
   render::DepthSensorConfig sensor;  ///< sensor.seed derived from `seed` ("sensor" stream).
-  std::vector<std::string> methods{"euclidean_clusters"};
-  perception::EuclideanClustersConfig euclidean_clusters;
-  crowdflow::CrowdFlowConfig crowd_flow;
+  /// The methods to run; by default the first registered one (apps/methods.cc).
+  std::vector<std::string> methods{BuiltInMethods().methods().front().name};
+  /// Every registered method's parameters (read and checked whether or not it runs).
+  perception::MethodConfigs method_configs = DefaultMethodConfigs();
   scoring::ScoringConfig scoring;
   bool save_frames = false;
   bool visibility = true;

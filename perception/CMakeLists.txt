@@ -1,3 +1,5 @@
+# The seam every method shares: the SensorFrame in (render/), the common output (detections,
+# groups, group changes), the Method interface and the registry methods describe themselves in. Each method is a folder below, its own library.
 crowdbench_add_library(perception
-  SOURCES ground_plane.cc euclidean_clusters.cc hog_people.cc
-  PUBLIC_DEPS crowdbench::render ${CROWDBENCH_PCL_LIBS})
+  SOURCES registry.cc
+  PUBLIC_DEPS crowdbench::render crowdbench::common Eigen3::Eigen)

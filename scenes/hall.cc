@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "common/format.h"
+#include "common/geometry.h"
 
 namespace crowdbench::scenes {
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/geometry.h"
 
 namespace crowdbench::scenes {
 
@@ -36,7 +37,7 @@ struct HallConfig {
 
   /// Whether `p` lies strictly inside the floor rectangle.
   bool Inside(const Eigen::Vector2d& p) const {
-    return (p.array() > min_m.array()).all() && (p.array() < max_m.array()).all();
+    return InsideBoxOpen(p, min_m, max_m);
   }
   /// The keys `hall` (the rectangle and walls) and `pillars`.
   void Serialize(config::Archive& a);

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "common/error.h"
+#include "common/geometry.h"
 #include "common/rng.h"
 #include "crowds/body.h"
 #include "crowds/kinds.h"

@@ -119,7 +119,7 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(ka.axial_noise, kb.axial_noise);
   EXPECT_EQ(ka.quantisation, kb.quantisation);
   EXPECT_EQ(a.methods, b.methods);
-  const perception::EuclideanClustersConfig &ea = a.euclidean_clusters, &eb = b.euclidean_clusters;
+  const perception::euclidean_clusters::EuclideanClustersConfig &ea = a.method_configs.Get<perception::euclidean_clusters::EuclideanClustersConfig>("euclidean_clusters"), &eb = b.method_configs.Get<perception::euclidean_clusters::EuclideanClustersConfig>("euclidean_clusters");
   EXPECT_EQ(ea.max_range_m, eb.max_range_m);
   EXPECT_EQ(ea.voxel_m, eb.voxel_m);
   EXPECT_EQ(ea.min_point_height_m, eb.min_point_height_m);
@@ -169,7 +169,7 @@ TEST(ScenarioTest, DefaultIsConfigsDefaultYaml) {
   EXPECT_EQ(built_in.world.agents[6].path_m.size(), 1u);
   EXPECT_EQ(built_in.world.agents[6].speed_mps, crowds::AgentSpec{}.speed_mps);
   EXPECT_EQ(built_in.methods, std::vector<std::string>{"euclidean_clusters"});
-  EXPECT_EQ(built_in.euclidean_clusters.cluster_tolerance_m, 0.06);
+  EXPECT_EQ(built_in.method_configs.Get<perception::euclidean_clusters::EuclideanClustersConfig>("euclidean_clusters").cluster_tolerance_m, 0.06);
   EXPECT_EQ(built_in.scoring.min_visible_px, 150);
   EXPECT_EQ(built_in.frame_count(), 60);
 }
@@ -477,7 +477,7 @@ TEST(ScenarioTest, SeedOverrideThroughEmitter) {
   ASSERT_EQ(s.world.agents.size(), d.world.agents.size());
   EXPECT_EQ(s.world.agents[0].path_m, d.world.agents[0].path_m);
   EXPECT_NE(s.world.agents[0].appearance.shirt_rgb, d.world.agents[0].appearance.shirt_rgb);
-  EXPECT_EQ(s.euclidean_clusters.voxel_m, d.euclidean_clusters.voxel_m);
+  EXPECT_EQ(s.method_configs.Get<perception::euclidean_clusters::EuclideanClustersConfig>("euclidean_clusters").voxel_m, d.method_configs.Get<perception::euclidean_clusters::EuclideanClustersConfig>("euclidean_clusters").voxel_m);
   EXPECT_EQ(s.world.hall.pillars.size(), d.world.hall.pillars.size());
 
   // The checks still apply to emitted text.

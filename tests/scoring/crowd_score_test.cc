@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "perception/crowd_flow/output.h"
+
 namespace crowdbench::scoring {
 namespace {
 
@@ -47,18 +49,20 @@ TEST(CrowdScoreTest, DetectedCoveredBandsAndFalseCoverage) {
   index(cv::Rect(10, 10, 20, 40)).setTo(0);  // A's pixels
   index(cv::Rect(60, 10, 20, 40)).setTo(2);  // C's pixels
   perception::PerceptionOutput out;
-  perception::FlowSample hit;
+  perception::crowd_flow::CrowdFlowOutput own;  // crowd_flow's vectors and regions
+  perception::crowd_flow::FlowSample hit;
   hit.end_px = {20, 30};
   hit.group = 0;
-  perception::FlowSample noise = hit;
+  perception::crowd_flow::FlowSample noise = hit;
   noise.end_px = {70, 30};
   noise.group = -1;  // on C, but noise: not detected
-  out.flow = {hit, noise};
+  own.flow = {hit, noise};
   out.groups.resize(1);
-  perception::GroupRegion r;
+  perception::crowd_flow::GroupRegion r;
   r.group = 0;
   r.polygon_W = {{1.5, -0.5}, {3.5, -0.5}, {3.5, 0.5}, {1.5, 0.5}};  // 2 m², holds A and B
-  out.regions = {r};
+  own.regions = {r};
+  out.extension = own;
   CrowdScoringConfig c;
   c.range_m = 6.0;
   const CrowdFrameScore s = ScoreCrowdFrame(t, index, out, c);
@@ -106,14 +110,39 @@ TEST(CrowdScoreTest, BoxDetectorsMatchByIntersectionOverUnion) {
 }
 
 TEST(CrowdScoreTest, SplitsAndMergesWithinOneSecond) {
-  const std::vector<ChangeEvent> truth{{true, 5.0}, {false, 9.0}};
-  const std::vector<ChangeEvent> reported{{true, 5.6}, {true, 9.2}, {false, 10.5}};
+  using enum perception::GroupChangeType;
+  auto at = [](perception::GroupChangeType type, double t_s) {
+    return perception::GroupChange{type, t_s, {}, {}};
+  };
+  const std::vector<perception::GroupChange> truth{at(kSplit, 5.0), at(kMerge, 9.0)};
+  const std::vector<perception::GroupChange> reported{at(kSplit, 5.6), at(kSplit, 9.2),
+                                                      at(kMerge, 10.5)};
   const ChangeScore c = ScoreChanges(truth, reported);
   EXPECT_EQ(c.truth_found, 1);     // the split; the merge's report is 1.5 s late
   EXPECT_EQ(c.reported_true, 1);   // the split at 9.2 s matches no true split
   EXPECT_DOUBLE_EQ(c.recall, 0.5);
   EXPECT_NEAR(c.precision, 1.0 / 3, 1e-12);
   EXPECT_DOUBLE_EQ(ScoreChanges(truth, reported, 2.0).recall, 1.0);
+}
+
+// The motion model's events become group changes of the same kind; a join is a merge.
+TEST(CrowdScoreTest, TrueGroupChangesFromTheMotionModel) {
+  using Type = crowds::GroupEvent::Type;
+  auto event = [](Type type, double t_s, std::vector<int> from, std::vector<int> into) {
+    crowds::GroupEvent e;
+    e.type = type, e.time_s = t_s, e.from_groups = std::move(from), e.into_groups = std::move(into);
+    return e;
+  };
+  const std::vector<perception::GroupChange> c = TrueGroupChanges(
+      {event(Type::kSplit, 6, {1}, {1, 4}), event(Type::kMerge, 8, {2, 3}, {2}),
+       event(Type::kJoin, 9, {-1}, {1})});
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0].type, perception::GroupChangeType::kSplit);
+  EXPECT_EQ(c[0].to_ids, std::vector<int>({1, 4}));
+  EXPECT_EQ(c[1].type, perception::GroupChangeType::kMerge);
+  EXPECT_EQ(c[1].from_ids, std::vector<int>({2, 3}));
+  EXPECT_EQ(c[2].type, perception::GroupChangeType::kMerge);
+  EXPECT_DOUBLE_EQ(c[2].t_s, 9.0);
 }
 
 }  // namespace

@@ -1,0 +1,28 @@
+#include "apps/methods.h"
+
+#include "perception/crowd_flow/flow_method.h"
+#include "perception/euclidean_clusters/euclidean_clusters.h"
+#include "perception/hog/hog_people.h"
+
+namespace crowdbench::apps {
+
+const perception::MethodRegistry& BuiltInMethods() {
+  static const perception::MethodRegistry registry = [] {
+    perception::MethodRegistry r;
+    r.Add(perception::euclidean_clusters::Info());  // first: the default method
+    r.Add(perception::crowd_flow::Info());
+    r.Add(perception::hog::Info());
+    return r;
+  }();
+  return registry;
+}
+
+perception::MethodConfigs DefaultMethodConfigs() {
+  perception::MethodConfigs configs;
+  for (const perception::MethodInfo& m : BuiltInMethods().methods()) {
+    configs.Set(m.name, m.default_config());
+  }
+  return configs;
+}
+
+}  // namespace crowdbench::apps
