@@ -34,7 +34,7 @@ struct Loaded {
 
 Loaded Load(const std::string& path, std::optional<uint64_t> seed) {
   Loaded l;
-  l.yaml = path.empty() ? cb::apps::DefaultScenarioYaml() : cb::ReadFile(path);
+  l.yaml = path.empty() ? cb::apps::DefaultScenarioYaml() : cb::ReadFile(path, cb::kMaxScenarioBytes);
   const std::string source = path.empty() ? "<built-in default>" : path;
   l.scenario = cb::apps::ParseScenario(l.yaml, source);
   if (seed) {

@@ -1,12 +1,12 @@
 #include "common/files.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "common/error.h"
 
@@ -35,15 +35,63 @@ void WriteFileAtomic(const fs::path& path, std::string_view bytes) {
   }
 }
 
-std::string ReadFile(const fs::path& path) {
-  std::error_code ec;
-  CB_CHECK(!fs::is_directory(path, ec), "cannot read " << path.string() << ": it is a folder");
-  std::ifstream in(path, std::ios::binary);
-  CB_CHECK(in.good(), "cannot read " << path.string() << ": "
-                                     << (fs::exists(path) ? std::strerror(errno) : "no such file"));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// ---------------------------------------------------------------------------------------------
+// Reading
+
+namespace {
+
+const char* FileKind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a plain file";
+}
+
+std::string Size(std::uintmax_t bytes) {
+  constexpr std::uintmax_t kMiB = std::uintmax_t{1} << 20;
+  if (bytes % kMiB == 0) return std::to_string(bytes / kMiB) + " MiB";
+  return std::to_string(bytes) + " bytes";
+}
+
+void CheckReadable(const std::string& name, const struct stat& st, std::uintmax_t max_bytes) {
+  CB_CHECK(!S_ISDIR(st.st_mode), "cannot read " << name << ": it is a folder");
+  CB_CHECK(S_ISREG(st.st_mode),
+           "cannot read " << name << ": it is " << FileKind(st.st_mode) << ", not a regular file");
+  CB_CHECK(static_cast<std::uintmax_t>(st.st_size) <= max_bytes,
+           "cannot read " << name << ": it holds " << st.st_size << " bytes, over the limit of "
+                          << Size(max_bytes));
+}
+
+}  // namespace
+
+std::string ReadFile(const fs::path& path, std::uintmax_t max_bytes) {
+  const std::string name = path.string();
+  struct stat st {};
+  CB_CHECK(::stat(path.c_str(), &st) == 0,
+           "cannot read " << name << ": " << (errno == ENOENT ? "no such file" : std::strerror(errno)));
+  CheckReadable(name, st, max_bytes);
+  // Opened without blocking in case it became a FIFO since, and checked again on the descriptor.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  CB_CHECK(fd >= 0, "cannot read " << name << ": " << std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  CB_CHECK(::fstat(fd, &st) == 0, "cannot read " << name << ": " << std::strerror(errno));
+  CheckReadable(name, st, max_bytes);
+  std::string bytes;
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    CB_CHECK(n >= 0, "cannot read " << name << ": " << std::strerror(errno));
+    if (n == 0) return bytes;
+    bytes.append(buffer, static_cast<size_t>(n));
+    CB_CHECK(bytes.size() <= max_bytes,
+             "cannot read " << name << ": it grew over the limit of " << Size(max_bytes));
+  }
 }
 
 void CheckOutputDir(const fs::path& dir, bool force) {
