@@ -77,10 +77,10 @@ sim::WorldConfig GalleryWorld(AgentKind kind, double* advance_s) {
   return c;
 }
 
-void WriteKindGallery(const fs::path& out_dir) {
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  CB_CHECK(!ec, "cannot create " << out_dir.string() << ": " << ec.message());
+namespace {
+
+/// Renders every kind and writes its pictures into `dir`.
+void RenderKindGallery(const fs::path& dir) {
   render::EglContext egl;
   constexpr int kTileW = 300, kTileH = 400, kLabelH = 26;
   std::vector<cv::Mat> tiles;
@@ -108,7 +108,7 @@ void WriteKindGallery(const fs::path& out_dir) {
     cv::Mat tile;
     cv::resize(bgr(crop), tile, {kTileW, kTileH}, 0, 0, cv::INTER_AREA);
     const std::string name(crowds::KindName(kind));
-    WritePng(out_dir / ("kind_" + name + ".png"), tile, 9);
+    WritePng(dir / ("kind_" + name + ".png"), tile, 9);
     cv::Mat labelled(kTileH + kLabelH, kTileW, CV_8UC3, cv::Scalar(255, 255, 255));
     tile.copyTo(labelled(cv::Rect(0, kLabelH, kTileW, kTileH)));
     cv::putText(labelled, name, {8, 19}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(40, 40, 40),
@@ -125,7 +125,13 @@ void WriteKindGallery(const fs::path& out_dir) {
                                    static_cast<int>(i / kCols) * cell_h, kTileW, cell_h)));
   cv::Mat small;
   cv::resize(sheet, small, {}, 0.75, 0.75, cv::INTER_AREA);
-  WritePng(out_dir / "kinds.png", small, 9);
+  WritePng(dir / "kinds.png", small, 9);
+}
+
+}  // namespace
+
+void WriteKindGallery(const fs::path& out_dir, bool force) {
+  WriteStaged(out_dir, force, "gallery", [](const fs::path& dir) { RenderKindGallery(dir); });
 }
 
 }  // namespace crowdbench::apps

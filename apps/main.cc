@@ -2,7 +2,7 @@
 //   crowdbench run [SCENARIO.yaml] [--out DIR] [--force] [--frames N] [--seed N] [--save-frames]
 //                  [--profile]
 //   crowdbench validate SCENARIO.yaml
-//   crowdbench gallery --out DIR
+//   crowdbench gallery --out DIR [--force]
 //   crowdbench step-sweep [SCENARIO.yaml] [--steps 2,4,8,16] [--frames N] [--flow dis|farneback]
 //                         [--out DIR] [--force]
 //   crowdbench sensor-check [--out DIR] [--force] [--frames N] [--model kinect_v1|kinect_v2|both]
@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "Run a scenario (the built-in default without a file)");
   run->add_option("scenario", scenario_path, "Scenario YAML (see docs/scenario.md)");
   run->add_option("--out", out_dir, "Output folder (default: runs/<scenario name>)");
-  run->add_flag("--force", force, "Replace the results in an existing output folder");
+  run->add_flag("--force", force, "Replace an earlier crowdbench run in the output folder");
   run->add_option("--frames", frames, "Number of frames (overrides duration_s)")
       ->check(CLI::Range(1, 1000000));
   run->add_option("--seed", seed, "Scenario seed (overrides the file's)")
@@ -86,7 +86,9 @@ int main(int argc, char** argv) {
   std::string gallery_dir;
   CLI::App* gallery = app.add_subcommand(
       "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
+  bool gallery_force = false;
   gallery->add_option("--out", gallery_dir, "Output folder")->required();
+  gallery->add_flag("--force", gallery_force, "Replace an earlier gallery in the output folder");
 
   std::string check_dir = "runs/sensor_check", check_model = "both";
   bool check_force = false;
@@ -95,7 +97,7 @@ int main(int argc, char** argv) {
       "sensor-check",
       "Measure the sensor models on rendered calibration scenes against their formulas");
   check->add_option("--out", check_dir, "Output folder (default: runs/sensor_check)");
-  check->add_flag("--force", check_force, "Replace the results in an existing output folder");
+  check->add_flag("--force", check_force, "Replace an earlier sensor-check in the output folder");
   check->add_option("--frames", check_frames, "Noise draws per scene")->check(CLI::Range(2, 1000));
   check->add_option("--model", check_model, "kinect_v1, kinect_v2 or both")
       ->check(CLI::IsMember({"kinect_v1", "kinect_v2", "both"}));
@@ -111,7 +113,7 @@ int main(int argc, char** argv) {
   sweep->add_option("--frames", sweep_frames, "Number of frames")->check(CLI::Range(2, 100000));
   sweep->add_option("--flow", sweep_flow, "Optical flow")->check(CLI::IsMember({"dis", "farneback"}));
   sweep->add_option("--out", sweep_dir, "Output folder (default: runs/<scenario>_step_sweep)");
-  sweep->add_flag("--force", sweep_force, "Replace the results in an existing output folder");
+  sweep->add_flag("--force", sweep_force, "Replace an earlier step-sweep in the output folder");
 
   try {
     app.parse(argc, argv);
@@ -131,7 +133,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*gallery) {
-      cb::apps::WriteKindGallery(gallery_dir);
+      cb::apps::WriteKindGallery(gallery_dir, gallery_force);
       std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", gallery_dir.c_str());
       return 0;
     }
@@ -178,11 +180,8 @@ int main(int argc, char** argv) {
     std::cout << "results: " << options.out_dir.string() << "/ (report.json, frames.csv, truth.csv"
               << (save_frames || l.scenario.save_frames ? ", frames/*.png" : "") << ")\n";
     return 0;
-  } catch (const cb::Error& e) {
-    std::fprintf(stderr, "crowdbench: error: %s\n", e.what());
-    return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "crowdbench: error: %s\n", e.what());
+    std::fprintf(stderr, "crowdbench: error: %s\n", cb::OneLine(e.what()).c_str());
     return 1;
   }
 }

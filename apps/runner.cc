@@ -52,13 +52,7 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
     return Run(scenario, options, staged);
   } catch (const Error& e) {
     // Name the output folder the user gave, not its temporary twin.
-    std::string message = e.what();
-    if (staged) {
-      const std::string tmp = staged->path().string(), out = options.out_dir.string();
-      for (size_t at; (at = message.find(tmp)) != std::string::npos;)
-        message.replace(at, tmp.size(), out);
-    }
-    throw Error(message);
+    throw Error(staged ? staged->InUserTerms(e.what()) : std::string(e.what()));
   }
 }
 
@@ -79,7 +73,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
     run.methods.push_back({name, {}, {}, {}, name == "crowd_flow" || name == "hog", {}, {}});
   }
   // Results go to a temporary folder beside the output and are renamed into place at the end.
-  if (writing) staged.emplace(options.out_dir, options.force);
+  if (writing) staged.emplace(options.out_dir, options.force, "run");
   const fs::path out = writing ? staged->path() : fs::path();
   render::FrameSource source(scenario.SourceConfig());
   if (writing && save_frames) fs::create_directories(out / "frames");

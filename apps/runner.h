@@ -11,6 +11,7 @@
 //   detections.csv  per frame, method and detection: position, match
 //   timings.csv     per frame: milliseconds per stage
 //   scene.xml       the generated MuJoCo model;  scenario.yaml  the scenario as run
+//   .crowdbench     the marker: what wrote the folder and every entry it wrote (common/files.h)
 //   frames/NNNNNN_{rgb,depth,overlay}.png with save_frames (depth: 16-bit millimetres)
 
 #include <filesystem>
@@ -66,6 +67,8 @@ struct RunResult {
   std::vector<crowds::GroupEvent> group_events;    ///< Of the whole run, in time order.
 };
 
+/// Runs `scenario`; with `options.out_dir`, writes its folder (staged: see common/files.h).
+/// @throws Error naming the output folder the user gave.
 RunResult RunScenario(const Scenario& scenario, const RunOptions& options);
 
 }  // namespace crowdbench::apps

@@ -417,15 +417,14 @@ cv::Mat SensorCheckPlot(const SensorCheckResult& r) {
 }
 
 void WriteSensorCheck(const SensorCheckResult& r, const fs::path& out_dir, bool force) {
-  StagedDir staged(out_dir, force);
-  const fs::path& p = staged.path();
-  WriteFileAtomic(p / "sensor_noise.csv", NoiseCsv(r));
-  WriteFileAtomic(p / "sensor_shadow.csv", ShadowCsv(r));
-  WriteFileAtomic(p / "sensor_reasons.csv", ReasonsCsv(r));
-  WriteFileAtomic(p / "sensor_check.txt", SensorCheckTable(r));
-  WritePng(p / "sensor_check.png", SensorCheckPlot(r));
-  if (!r.box_reasons.empty()) WritePng(p / "box_reasons.png", r.box_reasons);
-  staged.Commit();
+  WriteStaged(out_dir, force, "sensor-check", [&r](const fs::path& p) {
+    WriteFileAtomic(p / "sensor_noise.csv", NoiseCsv(r));
+    WriteFileAtomic(p / "sensor_shadow.csv", ShadowCsv(r));
+    WriteFileAtomic(p / "sensor_reasons.csv", ReasonsCsv(r));
+    WriteFileAtomic(p / "sensor_check.txt", SensorCheckTable(r));
+    WritePng(p / "sensor_check.png", SensorCheckPlot(r));
+    if (!r.box_reasons.empty()) WritePng(p / "box_reasons.png", r.box_reasons);
+  });
 }
 
 }  // namespace crowdbench::apps

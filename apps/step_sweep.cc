@@ -134,11 +134,11 @@ cv::Mat SweepPlot(const StepSweepResult& r) {
 }  // namespace
 
 void WriteStepSweep(const StepSweepResult& r, const std::filesystem::path& out_dir, bool force) {
-  StagedDir staged(out_dir, force);
-  WriteFileAtomic(staged.path() / "step_sweep.csv", StepSweepCsv(r));
-  WriteFileAtomic(staged.path() / "step_sweep.txt", StepSweepTable(r));
-  WritePng(staged.path() / "step_sweep.png", SweepPlot(r));
-  staged.Commit();
+  WriteStaged(out_dir, force, "step-sweep", [&r](const std::filesystem::path& p) {
+    WriteFileAtomic(p / "step_sweep.csv", StepSweepCsv(r));
+    WriteFileAtomic(p / "step_sweep.txt", StepSweepTable(r));
+    WritePng(p / "step_sweep.png", SweepPlot(r));
+  });
 }
 
 }  // namespace crowdbench::apps

@@ -1,3 +1,6 @@
 crowdbench_add_library(common
   SOURCES error.cc files.cc
-  PUBLIC_DEPS mujoco::mujoco)
+  PUBLIC_DEPS mujoco::mujoco
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+# The bench's version, written into the marker of every output folder.
+target_compile_definitions(crowdbench_common PRIVATE CROWDBENCH_VERSION="${PROJECT_VERSION}")

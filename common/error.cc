@@ -5,6 +5,13 @@
 #include <cstdio>
 
 namespace crowdbench {
+
+std::string OneLine(std::string text) {
+  for (char& c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return text;
+}
+
 namespace internal {
 void ThrowError(const std::string& message) { throw Error(message); }
 }  // namespace internal

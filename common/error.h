@@ -32,6 +32,10 @@ class ConfigError : public Error {
   std::string key_path_, message_;
 };
 
+/// `text` with control characters (newline, NUL's neighbours, escape, …) shown as '?', so that
+/// a message that quotes a user's text stays one line.
+std::string OneLine(std::string text);
+
 namespace internal {
 [[noreturn]] void ThrowError(const std::string& message);
 }  // namespace internal

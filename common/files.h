@@ -1,11 +1,18 @@
 #pragma once
-// Output files that never leave a half-written result behind: everything is written to a
-// temporary name in the same folder and renamed into place once complete.
+// Files in and out of the bench, so that a user's files are never lost and a wrong input never
+// costs without bound:
+//   - output files are written to a temporary name in the same folder and renamed into place;
+//   - output folders are staged (StagedDir) and carry a marker, `.crowdbench`, that lists what
+//     the bench wrote; `--force` replaces only a folder whose every entry that marker lists;
+//   - input files are read only when they are regular files under a size limit.
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
+
+#include "common/error.h"
 
 namespace crowdbench {
 
@@ -23,27 +30,55 @@ inline constexpr std::uintmax_t kMaxScenarioBytes = std::uintmax_t{16} << 20;
 /// read. @throws Error "cannot read FILE: reason".
 std::string ReadFile(const std::filesystem::path& path, std::uintmax_t max_bytes = kMaxScenarioBytes);
 
-/// Throws unless `dir` can receive a new run: absent, empty, or replaced with `force`.
+/// The marker a StagedDir leaves in every output folder: a JSON object with `written_by`,
+/// `version` and `entries` (every file and folder the bench wrote there, folders ending in `/`).
+inline constexpr std::string_view kRunMarkerName = ".crowdbench";
+
+/// Throws unless `dir` can receive a new run: absent; an empty folder; or, with `force`, a
+/// folder that holds a CrowdBench run and nothing else (every entry listed in its marker). Also
+/// refused: a file or link in place of the folder, `/`, and a folder that is or holds the
+/// current directory. First clears the staging folders that killed runs left beside `dir`.
 void CheckOutputDir(const std::filesystem::path& dir, bool force);
 
-/// A run's output folder, filled under a temporary name beside it and put in place by Commit():
-/// an interrupted or failed run leaves the previous folder as it was (and no half-written one);
-/// with `force` an existing folder is replaced whole, so no stale file of an earlier run stays.
+/// A run's output folder, filled under a temporary name beside it (`DIR.tmp-<pid>`) and put in
+/// place by Commit(): an interrupted or failed run leaves the previous folder as it was (and no
+/// half-written one); with `force` an earlier run there is replaced whole, so no stale file of
+/// it stays. The temporary folder carries the marker from the start, so that the next run into
+/// the same place can remove it when this process was killed (its pid no longer alive).
 class StagedDir {
  public:
+  /// `writer` names what fills the folder in its marker ("run", "sensor-check", …).
   /// @throws Error as CheckOutputDir, or when the temporary folder cannot be created.
-  StagedDir(const std::filesystem::path& dir, bool force);
-  ~StagedDir();  ///< Removes the temporary folder unless committed.
+  StagedDir(const std::filesystem::path& dir, bool force, std::string_view writer);
+  ~StagedDir();  ///< Removes the temporary folder (its marker last) unless committed.
   StagedDir(const StagedDir&) = delete;
   StagedDir& operator=(const StagedDir&) = delete;
   /// Where to write now.
   const std::filesystem::path& path() const { return staging_; }
-  /// Renames the temporary folder to the final name (replacing the old one).
+  /// Lists what was written in the marker and renames the temporary folder to the final name.
+  /// An earlier run there is renamed away first and removed after, entry by entry as its
+  /// marker lists them; the last checks run again, so nothing that appeared meanwhile is lost.
   void Commit();
+  /// `message` with the temporary folder named as the folder the user gave.
+  std::string InUserTerms(std::string message) const;
 
  private:
   std::filesystem::path final_, staging_;
+  std::string shown_, writer_;
   bool force_ = false, committed_ = false;
 };
+
+/// Fills a StagedDir through `write(path)` and commits it; errors name `dir`, not the
+/// temporary folder.
+template <class Write>
+void WriteStaged(const std::filesystem::path& dir, bool force, std::string_view writer, Write&& write) {
+  StagedDir staged(dir, force, writer);
+  try {
+    write(staged.path());
+  } catch (const Error& e) {
+    throw Error(staged.InUserTerms(e.what()));
+  }
+  staged.Commit();
+}
 
 }  // namespace crowdbench

@@ -75,10 +75,12 @@ TEST(CliTest, ExistingOutputFolderIsKeptWithoutForce) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find("already exists"), std::string::npos) << r.out;
   EXPECT_EQ(crowdbench::ReadFile(dir / "report.json"), "precious\n");
+  // Not a crowdbench run (no marker): --force leaves it alone too.
   r = Crowdbench("run --frames 2 --force --out " + dir.string());
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_NE(crowdbench::ReadFile(dir / "report.json").find("\"methods\""), std::string::npos);
-  EXPECT_TRUE(fs::exists(dir / "frames.csv"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("not written by crowdbench"), std::string::npos) << r.out;
+  EXPECT_EQ(crowdbench::ReadFile(dir / "report.json"), "precious\n");
   fs::remove_all(dir);
 }
 
@@ -90,6 +92,7 @@ TEST(CliTest, SensorCheckWritesItsTablesAndKeepsAnExistingFolder) {
   EXPECT_NE(r.out.find("Depth noise on a flat wall"), std::string::npos) << r.out;
   for (const char* f : {"sensor_noise.csv", "sensor_reasons.csv", "sensor_check.png"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
+  EXPECT_NE(crowdbench::ReadFile(dir / ".crowdbench").find("crowdbench sensor-check"), std::string::npos);
   const std::string csv = crowdbench::ReadFile(dir / "sensor_noise.csv");
   EXPECT_NE(csv.find("kinect_v2,1.000,0.0,"), std::string::npos) << csv;
   r = Crowdbench("sensor-check --model kinect_v2 --frames 2 --out " + dir.string());
@@ -138,6 +141,7 @@ TEST(CliTest, GalleryWritesOnePicturePerKind) {
     }
   }
   EXPECT_TRUE(fs::exists(dir / "kinds.png"));
+  EXPECT_NE(crowdbench::ReadFile(dir / ".crowdbench").find("crowdbench gallery"), std::string::npos);
   fs::remove_all(dir);
   for (const char* args : {"gallery", "gallery --out /proc/no_such_dir"}) {
     const Result e = Crowdbench(args);
@@ -159,6 +163,8 @@ TEST(CliTest, ForceReplacesTheWholeFolder) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_FALSE(fs::exists(dir / "frames"));  // no stale images of the earlier run
   EXPECT_TRUE(fs::exists(dir / "report.json"));
+  // The marker lists what this run wrote, not the earlier one's pictures.
+  EXPECT_EQ(crowdbench::ReadFile(dir / ".crowdbench").find("frames/"), std::string::npos);
   // No temporary folder is left beside it.
   for (const auto& e : fs::directory_iterator(dir.parent_path()))
     EXPECT_EQ(e.path().filename().string().find("crowdbench_cli_force."), std::string::npos)
