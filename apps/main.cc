@@ -142,7 +142,8 @@ int main(int argc, char** argv) {
       if (sweep_flow == "dis") l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kDis;
       if (sweep_flow == "farneback")
         l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kFarneback;
-      const std::string dir = sweep_dir.empty() ? "runs/" + l.scenario.name + "_step_sweep" : sweep_dir;
+      const std::string dir =
+          sweep_dir.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) + "_step_sweep" : sweep_dir;
       cb::CheckOutputDir(dir, sweep_force);
       const cb::apps::StepSweepResult r =
           cb::apps::RunStepSweep(l.scenario, sweep_steps, sweep_frames, ::isatty(STDERR_FILENO));
@@ -168,7 +169,7 @@ int main(int argc, char** argv) {
     }
     const Loaded l = Load(scenario_path, seed);
     cb::apps::RunOptions options;
-    options.out_dir = out_dir.empty() ? "runs/" + l.scenario.name : out_dir;
+    options.out_dir = out_dir.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) : out_dir;
     options.force = force;
     options.frames = frames;
     options.save_frames = save_frames;

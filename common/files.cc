@@ -105,6 +105,21 @@ std::string ReadFile(const fs::path& path, std::uintmax_t max_bytes) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Names
+
+std::string PortableFileName(std::string_view name) {
+  auto portable = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+           c == '.' || c == '_' || c == '-';
+  };
+  std::string out;
+  for (char c : name.substr(0, kMaxPortableNameBytes)) out += portable(c) ? c : '_';
+  if (out.empty()) return "unnamed";
+  if (out[0] == '.' || out[0] == '-') out[0] = '_';
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
 // The marker
 
 namespace {

@@ -30,6 +30,16 @@ inline constexpr std::uintmax_t kMaxScenarioBytes = std::uintmax_t{16} << 20;
 /// read. @throws Error "cannot read FILE: reason".
 std::string ReadFile(const std::filesystem::path& path, std::uintmax_t max_bytes = kMaxScenarioBytes);
 
+/// Longest name PortableFileName returns, in bytes: room below the 255-byte limit of common file
+/// systems for the suffixes the bench adds (`_step_sweep`, `.tmp-<pid>`, `.old-<pid>`).
+inline constexpr size_t kMaxPortableNameBytes = 100;
+
+/// `name` as a portable file name (POSIX portable character set): letters, digits and `._-`
+/// kept, every other byte (space, `/`, NUL, control characters, each byte of a UTF-8 letter)
+/// replaced by `_`; a leading `.` or `-` replaced too (no hidden name, no `.`/`..`, nothing a
+/// shell reads as an option); cut to kMaxPortableNameBytes; `unnamed` when empty.
+std::string PortableFileName(std::string_view name);
+
 /// The marker a StagedDir leaves in every output folder: a JSON object with `written_by`,
 /// `version` and `entries` (every file and folder the bench wrote there, folders ending in `/`).
 inline constexpr std::string_view kRunMarkerName = ".crowdbench";
