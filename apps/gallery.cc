@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 #include "apps/pictures.h"
 #include "crowds/body.h"
 #include "crowds/kinds.h"
@@ -79,12 +80,13 @@ sim::WorldConfig GalleryWorld(AgentKind kind, double* advance_s) {
 
 namespace {
 
-/// Renders every kind and writes its pictures into `dir`.
+/// Renders every kind and writes its pictures into `dir`; stops between kinds on SIGINT / SIGTERM.
 void RenderKindGallery(const fs::path& dir) {
   render::EglContext egl;
   constexpr int kTileW = 300, kTileH = 400, kLabelH = 26;
   std::vector<cv::Mat> tiles;
   for (int k = 0; k < crowds::kAgentKindCount; ++k) {
+    ThrowIfInterrupted();
     const AgentKind kind = static_cast<AgentKind>(k);
     double advance_s = 0;
     sim::World world(GalleryWorld(kind, &advance_s));
@@ -131,7 +133,10 @@ void RenderKindGallery(const fs::path& dir) {
 }  // namespace
 
 void WriteKindGallery(const fs::path& out_dir, bool force) {
-  WriteStaged(out_dir, force, "gallery", [](const fs::path& dir) { RenderKindGallery(dir); });
+  WriteStaged(out_dir, force, "gallery", [](const fs::path& dir) {
+    RenderKindGallery(dir);
+    ThrowIfInterrupted();
+  });
 }
 
 }  // namespace crowdbench::apps

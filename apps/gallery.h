@@ -17,7 +17,7 @@ sim::WorldConfig GalleryWorld(crowds::AgentKind kind, double* advance_s);
 /// Renders every kind and writes kind_<name>.png (the agent cropped from the colour image) and
 /// kinds.png (a contact sheet of all kinds, labelled) into out_dir, staged like a run's folder
 /// (an earlier gallery there is replaced only with `force`).
-/// @throws Error when rendering or writing fails.
+/// @throws Error when rendering or writing fails; Interrupted on SIGINT / SIGTERM.
 void WriteKindGallery(const std::filesystem::path& out_dir, bool force);
 
 }  // namespace crowdbench::apps

@@ -6,6 +6,7 @@
 //   crowdbench step-sweep [SCENARIO.yaml] [--steps 2,4,8,16] [--frames N] [--flow dis|farneback]
 //                         [--out DIR] [--force]
 //   crowdbench sensor-check [--out DIR] [--force] [--frames N] [--model kinect_v1|kinect_v2|both]
+// Exit status: 0 done, 1 error (one line on stderr), 130 / 143 stopped by SIGINT / SIGTERM.
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -22,6 +23,7 @@
 #include "apps/step_sweep.h"
 #include "common/error.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 
 namespace cb = crowdbench;
 
@@ -47,6 +49,17 @@ Loaded Load(const std::string& path, std::optional<uint64_t> seed) {
     l.scenario = cb::apps::ParseScenario(l.yaml, source);
   }
   return l;
+}
+
+/// The one line of a command stopped by SIGINT / SIGTERM; @returns its exit status.
+int ReportInterrupted(const cb::Interrupted& e, const std::string& output) {
+  if (::isatty(STDERR_FILENO)) std::fputc('\n', stderr);  // past the progress bar
+  if (output.empty())
+    std::fprintf(stderr, "crowdbench: %s\n", e.what());
+  else
+    std::fprintf(stderr, "crowdbench: %s; nothing written to %s\n", e.what(),
+                 cb::OneLine(output).c_str());
+  return e.exit_status();
 }
 
 }  // namespace
@@ -124,7 +137,9 @@ int main(int argc, char** argv) {
     return 1;
   }
 
+  std::string output;  // the running command's output folder, once known
   try {
+    if (!*validate) cb::InstallInterruptHandlers();
     if (*validate) {
       const Loaded l = Load(validate_path, std::nullopt);
       std::printf("%s: valid (%s, %s, %d frames at %g Hz)\n", validate_path.c_str(),
@@ -133,6 +148,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*gallery) {
+      output = gallery_dir;
       cb::apps::WriteKindGallery(gallery_dir, gallery_force);
       std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", gallery_dir.c_str());
       return 0;
@@ -144,6 +160,7 @@ int main(int argc, char** argv) {
         l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kFarneback;
       const std::string dir =
           sweep_dir.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) + "_step_sweep" : sweep_dir;
+      output = dir;
       cb::CheckOutputDir(dir, sweep_force);
       const cb::apps::StepSweepResult r =
           cb::apps::RunStepSweep(l.scenario, sweep_steps, sweep_frames, ::isatty(STDERR_FILENO));
@@ -157,6 +174,7 @@ int main(int argc, char** argv) {
       o.frames = check_frames;
       if (check_model == "kinect_v1") o.models = {cb::render::DepthModel::kKinectV1};
       if (check_model == "kinect_v2") o.models = {cb::render::DepthModel::kKinectV2};
+      output = check_dir;
       cb::CheckOutputDir(check_dir, check_force);  // before minutes of rendering
       std::fprintf(stderr, "sensor-check: rendering calibration scenes...\n");
       const cb::apps::SensorCheckResult r = cb::apps::RunSensorCheck(o);
@@ -175,13 +193,18 @@ int main(int argc, char** argv) {
     options.save_frames = save_frames;
     options.progress = ::isatty(STDERR_FILENO);
     options.scenario_yaml = l.yaml;
+    output = options.out_dir.string();
     const cb::apps::RunResult result = cb::apps::RunScenario(l.scenario, options);
     std::cout << cb::apps::SummaryTable(result);
     if (profile) std::cout << "\n" << cb::apps::ProfileTable(result);
     std::cout << "results: " << options.out_dir.string() << "/ (report.json, frames.csv, truth.csv"
               << (save_frames || l.scenario.save_frames ? ", frames/*.png" : "") << ")\n";
     return 0;
+  } catch (const cb::Interrupted& e) {
+    return ReportInterrupted(e, output);
   } catch (const std::exception& e) {
+    // An error that a signal caused (a read or write it cut short) is the signal's.
+    if (cb::InterruptSignal() != 0) return ReportInterrupted(cb::Interrupted(cb::InterruptSignal()), output);
     std::fprintf(stderr, "crowdbench: error: %s\n", cb::OneLine(e.what()).c_str());
     return 1;
   }

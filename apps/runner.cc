@@ -14,6 +14,7 @@
 #include "apps/report.h"
 #include "common/error.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 #include "common/stopwatch.h"
 #include "perception/euclidean_clusters.h"
 #include "render/frame_source.h"
@@ -101,6 +102,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   for (const auto& m : run.methods) any_groups = any_groups || m.groups;
   const scoring::CrowdScoringConfig crowd_scoring = scenario.CrowdScoring();
   for (int i = 0; i < run.frames; ++i) {
+    ThrowIfInterrupted();  // SIGINT / SIGTERM: stop between frames
     render::SensorFrame& frame = frames[i % 2];
     const render::SensorFrame* previous = i > 0 ? &frames[(i + 1) % 2] : nullptr;
     sim::TruthFrame truth;
@@ -198,6 +200,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
           pixel_count > 0 ? invalid_count[r] / pixel_count : 0.0;
   run.wall_s = wall.ElapsedMs() / 1000.0;
   if (writing) {
+    ThrowIfInterrupted();
     WriteFileAtomic(out / "frames.csv", FramesCsv(run));
     WriteFileAtomic(out / "truth.csv", TruthCsv(run));
     WriteFileAtomic(out / "group_events.csv", GroupEventsCsv(run));
@@ -209,6 +212,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
              DrawTopDownRun(scenario, run.truth, any ? &run.methods[0].outputs : nullptr,
                             any ? &run.methods[0].scores : nullptr));
     WriteFileAtomic(out / "report.json", ReportJson(run));
+    ThrowIfInterrupted();
     staged->Commit();
   }
   return run;

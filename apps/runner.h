@@ -68,7 +68,8 @@ struct RunResult {
 };
 
 /// Runs `scenario`; with `options.out_dir`, writes its folder (staged: see common/files.h).
-/// @throws Error naming the output folder the user gave.
+/// @throws Error naming the output folder the user gave; Interrupted (between frames) on
+/// SIGINT / SIGTERM, the temporary folder removed and the previous one as it was.
 RunResult RunScenario(const Scenario& scenario, const RunOptions& options);
 
 }  // namespace crowdbench::apps

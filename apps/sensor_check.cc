@@ -8,6 +8,7 @@
 #include "apps/pictures.h"
 #include "common/error.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 #include "common/format.h"
 #include "common/stats.h"
 #include "render/frame_source.h"
@@ -161,6 +162,7 @@ NoiseRow MeasureWall(DepthModel model, double d, double angle_deg, const SensorC
     double sum = 0, sum2 = 0;
     int n = 0, valid = 0;
     for (int f = 0; f < o.frames; ++f) {
+      ThrowIfInterrupted();
       cv::Mat depth, why;
       s.Apply(Inputs(r), f, &depth, &why);
       if (pass == 0) AddReasons(why, &count);
@@ -214,6 +216,7 @@ ShadowRow MeasureBox(double z_box, double z_wall, const SensorCheckOptions& o,
   std::vector<double> widths, count(render::kInvalidReasonCount, 0.0);
   const uint8_t shadow = static_cast<uint8_t>(InvalidReason::kShadow);
   for (int f = 0; f < o.frames; ++f) {
+    ThrowIfInterrupted();
     cv::Mat depth, why;
     sensor.Apply(Inputs(r), f, &depth, &why);
     AddReasons(why, &count);

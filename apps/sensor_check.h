@@ -61,7 +61,7 @@ struct SensorCheckResult {
   std::string gl_renderer;
 };
 
-/// @throws Error when a scene cannot be rendered.
+/// @throws Error when a scene cannot be rendered; Interrupted (between frames) on SIGINT / SIGTERM.
 SensorCheckResult RunSensorCheck(const SensorCheckOptions& options);
 
 std::string SensorCheckTable(const SensorCheckResult& r);

@@ -8,6 +8,7 @@
 #include "apps/pictures.h"
 #include "common/error.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 #include "common/format.h"
 #include "common/stats.h"
 #include "common/stopwatch.h"
@@ -36,6 +37,7 @@ StepSweepResult RunStepSweep(const Scenario& scenario, const std::vector<int>& s
   render::TruthImages images;
   Stopwatch wall;
   for (int i = 0; i < result.frames; ++i) {
+    ThrowIfInterrupted();
     render::SensorFrame& frame = frame_buffers[i % 2];
     const render::SensorFrame* previous = i > 0 ? &frame_buffers[(i + 1) % 2] : nullptr;
     sim::TruthFrame truth;

@@ -26,6 +26,7 @@ struct StepSweepResult {
 };
 
 /// @param frames 0: the scenario's duration. `progress`: a bar on stderr.
+/// @throws Interrupted (between frames) on SIGINT / SIGTERM.
 StepSweepResult RunStepSweep(const Scenario& scenario, const std::vector<int>& steps, int frames,
                              bool progress);
 

@@ -1,5 +1,5 @@
 crowdbench_add_library(common
-  SOURCES error.cc files.cc
+  SOURCES error.cc files.cc interrupt.cc
   PUBLIC_DEPS mujoco::mujoco
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 # The bench's version, written into the marker of every output folder.
