@@ -11,8 +11,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <optional>
 
 #include "apps/gallery.h"
@@ -51,6 +53,17 @@ Loaded Load(const std::string& path, std::optional<uint64_t> seed) {
   return l;
 }
 
+/// --seed as the file's `seed` key takes it: an integer in [0, 2^64 - 1], nothing clamped.
+uint64_t ParseSeed(const std::string& text) {
+  uint64_t seed = 0;
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, seed);
+  CB_CHECK(!text.empty() && r.ptr == end && r.ec == std::errc(),
+           "--seed: expected an integer in [0, " << std::numeric_limits<uint64_t>::max()
+                                                 << "], got '" << text << "'");
+  return seed;
+}
+
 /// The one line of a command stopped by SIGINT / SIGTERM; @returns its exit status.
 int ReportInterrupted(const cb::Interrupted& e, const std::string& output) {
   if (::isatty(STDERR_FILENO)) std::fputc('\n', stderr);  // past the progress bar
@@ -74,21 +87,15 @@ int main(int argc, char** argv) {
   std::string scenario_path, out_dir;
   bool force = false, save_frames = false, profile = false;
   int frames = -1;
-  std::optional<uint64_t> seed;
+  std::string seed_text;
   CLI::App* run = app.add_subcommand("run", "Run a scenario (the built-in default without a file)");
   run->add_option("scenario", scenario_path, "Scenario YAML (see docs/scenario.md)");
   run->add_option("--out", out_dir, "Output folder (default: runs/<scenario name>)");
   run->add_flag("--force", force, "Replace an earlier crowdbench run in the output folder");
   run->add_option("--frames", frames, "Number of frames (overrides duration_s)")
       ->check(CLI::Range(1, 1000000));
-  run->add_option("--seed", seed, "Scenario seed (overrides the file's)")
-      ->check(CLI::Validator(
-          [](const std::string& v) {
-            return v.find_first_not_of("0123456789") == std::string::npos && !v.empty()
-                       ? std::string()
-                       : "must be a non-negative integer, got " + v;
-          },
-          "UINT"));
+  CLI::Option* seed_option = run->add_option(
+      "--seed", seed_text, "Scenario seed in [0, 18446744073709551615] (overrides the file's)");
   run->add_flag("--save-frames", save_frames, "Also write RGB, 16-bit depth and overlay PNGs");
   run->add_flag("--profile", profile, "Print per-stage milliseconds per frame");
 
@@ -185,6 +192,8 @@ int main(int argc, char** argv) {
                    "box_reasons.png)\n";
       return 0;
     }
+    std::optional<uint64_t> seed;
+    if (seed_option->count() > 0) seed = ParseSeed(seed_text);
     const Loaded l = Load(scenario_path, seed);
     cb::apps::RunOptions options;
     options.out_dir = out_dir.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) : out_dir;
