@@ -31,11 +31,15 @@ namespace cb = crowdbench;
 
 namespace {
 
+// ---------------------------------------------------------------------------------------------
+// The scenario
+
 struct Loaded {
   cb::apps::Scenario scenario;
   std::string yaml;
 };
 
+/// The scenario at `path` (the built-in default when empty), with `seed` replacing the file's.
 Loaded Load(const std::string& path, std::optional<uint64_t> seed) {
   Loaded l;
   l.yaml = path.empty() ? cb::apps::DefaultScenarioYaml() : cb::ReadFile(path, cb::kMaxScenarioBytes);
@@ -64,7 +68,157 @@ uint64_t ParseSeed(const std::string& text) {
   return seed;
 }
 
-/// The one line of a command stopped by SIGINT / SIGTERM; @returns its exit status.
+// ---------------------------------------------------------------------------------------------
+// The subcommands: their options, then what each does. Each sets `*output` to its output
+// folder before it starts writing, for the message when it is interrupted.
+
+struct RunArgs {
+  std::string scenario, out, seed;
+  CLI::Option* seed_option = nullptr;
+  bool force = false, save_frames = false, profile = false;
+  int frames = -1;
+};
+
+struct SweepArgs {
+  std::string scenario, out, flow;
+  std::vector<int> steps{2, 4, 6, 8, 10, 12, 14, 16};
+  bool force = false;
+  int frames = -1;
+};
+
+struct CheckArgs {
+  std::string out = "runs/sensor_check", model = "both";
+  bool force = false;
+  int frames = 20;
+};
+
+struct GalleryArgs {
+  std::string out;
+  bool force = false;
+};
+
+constexpr const char* kForceHelp =
+    "Replace an earlier crowdbench run in the output folder (a folder holding anything else is "
+    "never replaced)";
+
+CLI::App* AddRun(CLI::App& app, RunArgs* a) {
+  CLI::App* run = app.add_subcommand("run", "Run a scenario (the built-in default without a file)");
+  run->add_option("scenario", a->scenario, "Scenario YAML (see docs/scenario.md)");
+  run->add_option("--out", a->out, "Output folder (default: runs/<scenario name>)");
+  run->add_flag("--force", a->force, kForceHelp);
+  run->add_option("--frames", a->frames, "Number of frames (overrides duration_s)")
+      ->check(CLI::Range(1, 1000000));
+  a->seed_option = run->add_option("--seed", a->seed,
+                                   "Scenario seed in [0, 18446744073709551615] (overrides the file's)");
+  run->add_flag("--save-frames", a->save_frames, "Also write RGB, 16-bit depth and overlay PNGs");
+  run->add_flag("--profile", a->profile, "Print per-stage milliseconds per frame");
+  return run;
+}
+
+CLI::App* AddValidate(CLI::App& app, std::string* path) {
+  CLI::App* validate = app.add_subcommand("validate", "Check a scenario file without running it");
+  validate->add_option("scenario", *path, "Scenario YAML")->required();
+  return validate;
+}
+
+CLI::App* AddGallery(CLI::App& app, GalleryArgs* a) {
+  CLI::App* gallery = app.add_subcommand(
+      "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
+  gallery->add_option("--out", a->out, "Output folder")->required();
+  gallery->add_flag("--force", a->force, kForceHelp);
+  return gallery;
+}
+
+CLI::App* AddSensorCheck(CLI::App& app, CheckArgs* a) {
+  CLI::App* check = app.add_subcommand(
+      "sensor-check",
+      "Measure the sensor models on rendered calibration scenes against their formulas");
+  check->add_option("--out", a->out, "Output folder (default: runs/sensor_check)");
+  check->add_flag("--force", a->force, kForceHelp);
+  check->add_option("--frames", a->frames, "Noise draws per scene")->check(CLI::Range(2, 1000));
+  check->add_option("--model", a->model, "kinect_v1, kinect_v2 or both")
+      ->check(CLI::IsMember({"kinect_v1", "kinect_v2", "both"}));
+  return check;
+}
+
+CLI::App* AddStepSweep(CLI::App& app, SweepArgs* a) {
+  CLI::App* sweep = app.add_subcommand(
+      "step-sweep", "Detected, Covered and time of crowd_flow against its sampling step (seed 000, Fig. 8)");
+  sweep->add_option("scenario", a->scenario, "Scenario YAML (the built-in default without one)");
+  sweep->add_option("--steps", a->steps, "Steps in px")->delimiter(',')->check(CLI::Range(1, 64));
+  sweep->add_option("--frames", a->frames, "Number of frames")->check(CLI::Range(2, 100000));
+  sweep->add_option("--flow", a->flow, "Optical flow")->check(CLI::IsMember({"dis", "farneback"}));
+  sweep->add_option("--out", a->out, "Output folder (default: runs/<scenario>_step_sweep)");
+  sweep->add_flag("--force", a->force, kForceHelp);
+  return sweep;
+}
+
+int Validate(const std::string& path) {
+  const Loaded l = Load(path, std::nullopt);
+  std::printf("%s: valid (%s, %s, %d frames at %g Hz)\n", path.c_str(), l.scenario.name.c_str(),
+              l.scenario.AgentsText().c_str(), l.scenario.frame_count(), l.scenario.frame_rate_hz);
+  return 0;
+}
+
+int Gallery(const GalleryArgs& a, std::string* output) {
+  *output = a.out;
+  cb::apps::WriteKindGallery(a.out, a.force);
+  std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", a.out.c_str());
+  return 0;
+}
+
+int StepSweep(const SweepArgs& a, std::string* output) {
+  Loaded l = Load(a.scenario, std::nullopt);
+  if (a.flow == "dis") l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kDis;
+  if (a.flow == "farneback") l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kFarneback;
+  *output = a.out.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) + "_step_sweep" : a.out;
+  cb::CheckOutputDir(*output, a.force);  // before minutes of rendering
+  const cb::apps::StepSweepResult r =
+      cb::apps::RunStepSweep(l.scenario, a.steps, a.frames, ::isatty(STDERR_FILENO));
+  cb::apps::WriteStepSweep(r, *output, a.force);
+  std::cout << cb::apps::StepSweepTable(r);
+  std::cout << "results: " << *output << "/ (step_sweep.csv, step_sweep.txt, step_sweep.png)\n";
+  return 0;
+}
+
+int SensorCheck(const CheckArgs& a, std::string* output) {
+  cb::apps::SensorCheckOptions o;
+  o.frames = a.frames;
+  if (a.model == "kinect_v1") o.models = {cb::render::DepthModel::kKinectV1};
+  if (a.model == "kinect_v2") o.models = {cb::render::DepthModel::kKinectV2};
+  *output = a.out;
+  cb::CheckOutputDir(a.out, a.force);  // before minutes of rendering
+  std::fprintf(stderr, "sensor-check: rendering calibration scenes...\n");
+  const cb::apps::SensorCheckResult r = cb::apps::RunSensorCheck(o);
+  cb::apps::WriteSensorCheck(r, a.out, a.force);
+  std::cout << cb::apps::SensorCheckTable(r);
+  std::cout << "results: " << a.out
+            << "/ (sensor_noise.csv, sensor_shadow.csv, sensor_reasons.csv, sensor_check.png, "
+               "box_reasons.png)\n";
+  return 0;
+}
+
+int Run(const RunArgs& a, std::string* output) {
+  std::optional<uint64_t> seed;
+  if (a.seed_option->count() > 0) seed = ParseSeed(a.seed);
+  const Loaded l = Load(a.scenario, seed);
+  cb::apps::RunOptions options;
+  options.out_dir = a.out.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) : a.out;
+  options.force = a.force;
+  options.frames = a.frames;
+  options.save_frames = a.save_frames;
+  options.progress = ::isatty(STDERR_FILENO);
+  options.scenario_yaml = l.yaml;
+  *output = options.out_dir.string();
+  const cb::apps::RunResult result = cb::apps::RunScenario(l.scenario, options);
+  std::cout << cb::apps::SummaryTable(result);
+  if (a.profile) std::cout << "\n" << cb::apps::ProfileTable(result);
+  std::cout << "results: " << options.out_dir.string() << "/ (report.json, frames.csv, truth.csv"
+            << (a.save_frames || l.scenario.save_frames ? ", frames/*.png" : "") << ")\n";
+  return 0;
+}
+
+/// The one line of a run stopped by SIGINT / SIGTERM; @returns its exit status.
 int ReportInterrupted(const cb::Interrupted& e, const std::string& output) {
   if (::isatty(STDERR_FILENO)) std::fputc('\n', stderr);  // past the progress bar
   if (output.empty())
@@ -83,58 +237,16 @@ int main(int argc, char** argv) {
       "streams, scored against exact ground truth.",
       "crowdbench"};
   app.require_subcommand(1);
-
-  std::string scenario_path, out_dir;
-  bool force = false, save_frames = false, profile = false;
-  int frames = -1;
-  std::string seed_text;
-  CLI::App* run = app.add_subcommand("run", "Run a scenario (the built-in default without a file)");
-  run->add_option("scenario", scenario_path, "Scenario YAML (see docs/scenario.md)");
-  run->add_option("--out", out_dir, "Output folder (default: runs/<scenario name>)");
-  run->add_flag("--force", force, "Replace an earlier crowdbench run in the output folder");
-  run->add_option("--frames", frames, "Number of frames (overrides duration_s)")
-      ->check(CLI::Range(1, 1000000));
-  CLI::Option* seed_option = run->add_option(
-      "--seed", seed_text, "Scenario seed in [0, 18446744073709551615] (overrides the file's)");
-  run->add_flag("--save-frames", save_frames, "Also write RGB, 16-bit depth and overlay PNGs");
-  run->add_flag("--profile", profile, "Print per-stage milliseconds per frame");
-
+  RunArgs run_args;
   std::string validate_path;
-  CLI::App* validate = app.add_subcommand("validate", "Check a scenario file without running it");
-  validate->add_option("scenario", validate_path, "Scenario YAML")->required();
-
-  std::string gallery_dir;
-  CLI::App* gallery = app.add_subcommand(
-      "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
-  bool gallery_force = false;
-  gallery->add_option("--out", gallery_dir, "Output folder")->required();
-  gallery->add_flag("--force", gallery_force, "Replace an earlier gallery in the output folder");
-
-  std::string check_dir = "runs/sensor_check", check_model = "both";
-  bool check_force = false;
-  int check_frames = 20;
-  CLI::App* check = app.add_subcommand(
-      "sensor-check",
-      "Measure the sensor models on rendered calibration scenes against their formulas");
-  check->add_option("--out", check_dir, "Output folder (default: runs/sensor_check)");
-  check->add_flag("--force", check_force, "Replace an earlier sensor-check in the output folder");
-  check->add_option("--frames", check_frames, "Noise draws per scene")->check(CLI::Range(2, 1000));
-  check->add_option("--model", check_model, "kinect_v1, kinect_v2 or both")
-      ->check(CLI::IsMember({"kinect_v1", "kinect_v2", "both"}));
-
-  std::string sweep_path, sweep_dir, sweep_flow;
-  std::vector<int> sweep_steps{2, 4, 6, 8, 10, 12, 14, 16};
-  bool sweep_force = false;
-  int sweep_frames = -1;
-  CLI::App* sweep = app.add_subcommand(
-      "step-sweep", "Detected, Covered and time of crowd_flow against its sampling step (seed 000, Fig. 8)");
-  sweep->add_option("scenario", sweep_path, "Scenario YAML (the built-in default without one)");
-  sweep->add_option("--steps", sweep_steps, "Steps in px")->delimiter(',')->check(CLI::Range(1, 64));
-  sweep->add_option("--frames", sweep_frames, "Number of frames")->check(CLI::Range(2, 100000));
-  sweep->add_option("--flow", sweep_flow, "Optical flow")->check(CLI::IsMember({"dis", "farneback"}));
-  sweep->add_option("--out", sweep_dir, "Output folder (default: runs/<scenario>_step_sweep)");
-  sweep->add_flag("--force", sweep_force, "Replace an earlier step-sweep in the output folder");
-
+  GalleryArgs gallery_args;
+  CheckArgs check_args;
+  SweepArgs sweep_args;
+  CLI::App* run = AddRun(app, &run_args);
+  CLI::App* validate = AddValidate(app, &validate_path);
+  CLI::App* gallery = AddGallery(app, &gallery_args);
+  CLI::App* check = AddSensorCheck(app, &check_args);
+  CLI::App* sweep = AddStepSweep(app, &sweep_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help
@@ -144,71 +256,15 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  std::string output;  // the running command's output folder, once known
+  std::string output;  // the running subcommand's output folder, once known
   try {
-    if (!*validate) cb::InstallInterruptHandlers();
-    if (*validate) {
-      const Loaded l = Load(validate_path, std::nullopt);
-      std::printf("%s: valid (%s, %s, %d frames at %g Hz)\n", validate_path.c_str(),
-                  l.scenario.name.c_str(), l.scenario.AgentsText().c_str(),
-                  l.scenario.frame_count(), l.scenario.frame_rate_hz);
-      return 0;
-    }
-    if (*gallery) {
-      output = gallery_dir;
-      cb::apps::WriteKindGallery(gallery_dir, gallery_force);
-      std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", gallery_dir.c_str());
-      return 0;
-    }
-    if (*sweep) {
-      Loaded l = Load(sweep_path, std::nullopt);
-      if (sweep_flow == "dis") l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kDis;
-      if (sweep_flow == "farneback")
-        l.scenario.crowd_flow.flow = cb::crowdflow::FlowAlgorithm::kFarneback;
-      const std::string dir =
-          sweep_dir.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) + "_step_sweep" : sweep_dir;
-      output = dir;
-      cb::CheckOutputDir(dir, sweep_force);
-      const cb::apps::StepSweepResult r =
-          cb::apps::RunStepSweep(l.scenario, sweep_steps, sweep_frames, ::isatty(STDERR_FILENO));
-      cb::apps::WriteStepSweep(r, dir, sweep_force);
-      std::cout << cb::apps::StepSweepTable(r);
-      std::cout << "results: " << dir << "/ (step_sweep.csv, step_sweep.txt, step_sweep.png)\n";
-      return 0;
-    }
-    if (*check) {
-      cb::apps::SensorCheckOptions o;
-      o.frames = check_frames;
-      if (check_model == "kinect_v1") o.models = {cb::render::DepthModel::kKinectV1};
-      if (check_model == "kinect_v2") o.models = {cb::render::DepthModel::kKinectV2};
-      output = check_dir;
-      cb::CheckOutputDir(check_dir, check_force);  // before minutes of rendering
-      std::fprintf(stderr, "sensor-check: rendering calibration scenes...\n");
-      const cb::apps::SensorCheckResult r = cb::apps::RunSensorCheck(o);
-      cb::apps::WriteSensorCheck(r, check_dir, check_force);
-      std::cout << cb::apps::SensorCheckTable(r);
-      std::cout << "results: " << check_dir
-                << "/ (sensor_noise.csv, sensor_shadow.csv, sensor_reasons.csv, sensor_check.png, "
-                   "box_reasons.png)\n";
-      return 0;
-    }
-    std::optional<uint64_t> seed;
-    if (seed_option->count() > 0) seed = ParseSeed(seed_text);
-    const Loaded l = Load(scenario_path, seed);
-    cb::apps::RunOptions options;
-    options.out_dir = out_dir.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) : out_dir;
-    options.force = force;
-    options.frames = frames;
-    options.save_frames = save_frames;
-    options.progress = ::isatty(STDERR_FILENO);
-    options.scenario_yaml = l.yaml;
-    output = options.out_dir.string();
-    const cb::apps::RunResult result = cb::apps::RunScenario(l.scenario, options);
-    std::cout << cb::apps::SummaryTable(result);
-    if (profile) std::cout << "\n" << cb::apps::ProfileTable(result);
-    std::cout << "results: " << options.out_dir.string() << "/ (report.json, frames.csv, truth.csv"
-              << (save_frames || l.scenario.save_frames ? ", frames/*.png" : "") << ")\n";
-    return 0;
+    if (*validate) return Validate(validate_path);
+    cb::InstallInterruptHandlers();
+    if (*gallery) return Gallery(gallery_args, &output);
+    if (*sweep) return StepSweep(sweep_args, &output);
+    if (*check) return SensorCheck(check_args, &output);
+    if (*run) return Run(run_args, &output);
+    return 1;
   } catch (const cb::Interrupted& e) {
     return ReportInterrupted(e, output);
   } catch (const std::exception& e) {

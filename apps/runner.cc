@@ -59,133 +59,180 @@ RunResult RunScenario(const Scenario& scenario, const RunOptions& options) {
 
 namespace {
 
-RunResult Run(const Scenario& scenario, const RunOptions& options,
-              std::optional<StagedDir>& staged) {
-  Stopwatch wall;
-  RunResult run;
-  run.scenario = scenario;
-  run.frames = options.frames > 0 ? options.frames : scenario.frame_count();
-  const bool save_frames = options.save_frames || scenario.save_frames;
-  const bool writing = !options.out_dir.empty();
-  // Methods are built (and their configs checked) before anything is written.
-  std::vector<std::unique_ptr<perception::Method>> methods;
+using Methods = std::vector<std::unique_ptr<perception::Method>>;
+
+/// The run's methods, built (and their configs checked) before anything is written, and their
+/// entries in the result.
+Methods MakeMethods(const Scenario& scenario, RunResult* run) {
+  Methods methods;
   for (const std::string& name : scenario.methods) {
     methods.push_back(MakeMethod(name, scenario));
-    run.methods.push_back({name, {}, {}, {}, name == "crowd_flow" || name == "hog", {}, {}});
+    run->methods.push_back({name, {}, {}, {}, name == "crowd_flow" || name == "hog", {}, {}});
   }
-  // Results go to a temporary folder beside the output and are renamed into place at the end.
-  if (writing) staged.emplace(options.out_dir, options.force, "run");
-  const fs::path out = writing ? staged->path() : fs::path();
-  render::FrameSource source(scenario.SourceConfig());
-  if (writing && save_frames) fs::create_directories(out / "frames");
-  run.gl_renderer = source.gl_description();
-  run.width_px = source.intrinsics().width;
-  run.height_px = source.intrinsics().height;
-  if (writing) {
-    WriteFileAtomic(out / "scene.xml", source.world().mjcf());
-    WriteFileAtomic(out / "scenario.yaml", options.scenario_yaml);
-  }
+  return methods;
+}
 
-  run.stage_order = {"sim", "render_rgb", "depth", "segmentation"};
-  if (scenario.sensor.NeedsProjectorDepth()) run.stage_order.push_back("projector");
+/// Where the run writes: a temporary folder beside the output, renamed into place at the end;
+/// empty when nothing is written.
+fs::path OpenOutputs(const RunOptions& options, bool save_frames, std::optional<StagedDir>& staged) {
+  if (options.out_dir.empty()) return {};
+  staged.emplace(options.out_dir, options.force, "run");
+  if (save_frames) fs::create_directories(staged->path() / "frames");
+  return staged->path();
+}
+
+/// The sensor and the scene: into the result, and scene.xml and scenario.yaml into `out`.
+void DescribeSource(render::FrameSource& source, const RunOptions& options,
+                    const fs::path& out, RunResult* run) {
+  run->gl_renderer = source.gl_description();
+  run->width_px = source.intrinsics().width;
+  run->height_px = source.intrinsics().height;
+  if (out.empty()) return;
+  WriteFileAtomic(out / "scene.xml", source.world().mjcf());
+  WriteFileAtomic(out / "scenario.yaml", options.scenario_yaml);
+}
+
+std::vector<std::string> StageOrder(const Scenario& scenario, const std::vector<MethodRun>& methods) {
+  std::vector<std::string> order = {"sim", "render_rgb", "depth", "segmentation"};
+  if (scenario.sensor.NeedsProjectorDepth()) order.push_back("projector");
   for (const char* stage : {"sensor_depth", "sensor_color", "cloud", "ground_truth"})
-    run.stage_order.push_back(stage);
-  for (const auto& m : run.methods) run.stage_order.push_back("perception:" + m.name);
-  run.stage_order.push_back("scoring");
-  std::vector<double> invalid_count(render::kInvalidReasonCount, 0.0);
-  double pixel_count = 0;
+    order.push_back(stage);
+  for (const auto& m : methods) order.push_back("perception:" + m.name);
+  order.push_back("scoring");
+  return order;
+}
 
-  render::SensorFrame frames[2];
-  render::TruthImages images;  // the segmentation, for the group methods' Detected measure
-  cv::VideoWriter video;       // crowd_flow's pictures, with --save-frames
-  bool any_groups = false;
-  for (const auto& m : run.methods) any_groups = any_groups || m.groups;
-  const scoring::CrowdScoringConfig crowd_scoring = scenario.CrowdScoring();
-  for (int i = 0; i < run.frames; ++i) {
-    ThrowIfInterrupted();  // SIGINT / SIGTERM: stop between frames
-    render::SensorFrame& frame = frames[i % 2];
-    const render::SensorFrame* previous = i > 0 ? &frames[(i + 1) % 2] : nullptr;
-    sim::TruthFrame truth;
-    render::FrameTimings ft;
-    source.Next(&frame, &truth, any_groups ? &images : nullptr, &ft);
-    run.stage_ms["sim"].push_back(ft.sim_ms);
-    run.stage_ms["render_rgb"].push_back(ft.rgb_ms);
-    run.stage_ms["depth"].push_back(ft.depth_ms);
-    run.stage_ms["segmentation"].push_back(ft.segmentation_ms);
-    if (scenario.sensor.NeedsProjectorDepth()) run.stage_ms["projector"].push_back(ft.projector_ms);
-    run.stage_ms["sensor_depth"].push_back(ft.sensor_depth_ms);
-    run.stage_ms["sensor_color"].push_back(ft.sensor_color_ms);
-    run.stage_ms["cloud"].push_back(ft.cloud_ms);
-    run.stage_ms["ground_truth"].push_back(ft.truth_ms);
-    run.visibility_passes.push_back(ft.visibility_passes);
-    for (int r = 0; r < frame.invalid.rows; ++r) {
-      const uint8_t* why = frame.invalid.ptr<uint8_t>(r);
-      for (int c = 0; c < frame.invalid.cols; ++c) invalid_count[why[c]] += 1;
-    }
-    pixel_count += frame.invalid.total();
+/// Invalid pixels by reason, over all frames.
+struct InvalidTally {
+  std::vector<double> count = std::vector<double>(render::kInvalidReasonCount, 0.0);
+  double pixels = 0;
 
-    double scoring_ms = 0;
-    for (size_t m = 0; m < methods.size(); ++m) {
-      Stopwatch sw;
-      perception::PerceptionOutput out = methods[m]->Process(frame, previous);
-      run.stage_ms["perception:" + run.methods[m].name].push_back(sw.Lap());
-      run.methods[m].scores.push_back(scoring::ScoreFrame(truth, out, scenario.scoring));
-      if (run.methods[m].groups)
-        run.methods[m].crowd_scores.push_back(
-            scoring::ScoreCrowdFrame(truth, images.agent_index, out, crowd_scoring));
-      scoring_ms += sw.Lap();
-      run.methods[m].outputs.push_back(std::move(out));
+  void Add(const cv::Mat& invalid) {
+    for (int r = 0; r < invalid.rows; ++r) {
+      const uint8_t* why = invalid.ptr<uint8_t>(r);
+      for (int c = 0; c < invalid.cols; ++c) count[why[c]] += 1;
     }
-    run.stage_ms["scoring"].push_back(scoring_ms);
-
-    if (writing && save_frames) {
-      char stem[32];
-      std::snprintf(stem, sizeof stem, "%06d", i);
-      const fs::path dir = out / "frames";
-      WritePng(dir / (std::string(stem) + "_rgb.png"), frame.bgr);
-      cv::Mat depth_mm;
-      frame.depth_m.convertTo(depth_mm, CV_16U, 1000.0);
-      WritePng(dir / (std::string(stem) + "_depth.png"), depth_mm);
-      // Why each pixel has no depth: the codes (render::InvalidReason) and a picture of them.
-      WritePng(dir / (std::string(stem) + "_reason.png"), frame.invalid);
-      WritePng(dir / (std::string(stem) + "_invalid.png"), render::ReasonImage(frame.invalid));
-      const bool any = !run.methods.empty();
-      const perception::PerceptionOutput* out = any ? &run.methods[0].outputs.back() : nullptr;
-      const scoring::FrameScore* score = any ? &run.methods[0].scores.back() : nullptr;
-      WritePng(dir / (std::string(stem) + "_overlay.png"),
-               DrawOverlay(frame, truth, out, score, scenario.scoring));
-      WritePng(dir / (std::string(stem) + "_topdown.png"),
-               DrawTopDown(scenario, truth, out, score));
-      for (const MethodRun& m : run.methods) {
-        if (!m.groups || m.name != "crowd_flow") continue;
-        const cv::Mat flow_img = DrawFlowOverlay(frame, m.outputs.back());
-        const cv::Mat groups_img = DrawGroupsTopDown(scenario, truth, m.outputs.back());
-        WritePng(dir / (std::string(stem) + "_flow.png"), flow_img);
-        WritePng(dir / (std::string(stem) + "_groups.png"), groups_img);
-        // The same two side by side as a video (OpenCV's own MJPEG writer: no codec needed).
-        cv::Mat side;
-        cv::resize(groups_img, side, {groups_img.cols * flow_img.rows / groups_img.rows, flow_img.rows});
-        cv::Mat both;
-        cv::hconcat(flow_img, side, both);
-        if (!video.isOpened()) {
-          const fs::path path = dir.parent_path() / "crowd_flow.avi";
-          video.open(path.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                     scenario.frame_rate_hz, both.size());
-          CB_CHECK(video.isOpened(), "cannot write " << path.string());
-        }
-        video.write(both);
-        break;
-      }
-    }
-    run.truth.push_back(std::move(truth));
-    if (options.progress) Progress(i + 1, run.frames, wall.ElapsedMs() / 1000.0);
+    pixels += invalid.total();
   }
-  video.release();
-  run.group_events = source.world().crowd().group_events();
+};
+
+/// What the frame loop carries from one frame to the next.
+struct FrameLoop {
+  render::SensorFrame frames[2];  // this frame and the previous one
+  render::TruthImages images;     // the segmentation, for the group methods' Detected measure
+  bool any_groups = false;        // whether a method needs `images`
+  scoring::CrowdScoringConfig crowd_scoring;
+  cv::VideoWriter video;          // crowd_flow's pictures, with --save-frames
+  InvalidTally invalid;
+};
+
+void RecordSourceTimes(const render::FrameTimings& ft, bool projector, RunResult* run) {
+  StageTimes& ms = run->stage_ms;
+  ms["sim"].push_back(ft.sim_ms);
+  ms["render_rgb"].push_back(ft.rgb_ms);
+  ms["depth"].push_back(ft.depth_ms);
+  ms["segmentation"].push_back(ft.segmentation_ms);
+  if (projector) ms["projector"].push_back(ft.projector_ms);
+  ms["sensor_depth"].push_back(ft.sensor_depth_ms);
+  ms["sensor_color"].push_back(ft.sensor_color_ms);
+  ms["cloud"].push_back(ft.cloud_ms);
+  ms["ground_truth"].push_back(ft.truth_ms);
+  run->visibility_passes.push_back(ft.visibility_passes);
+}
+
+/// Every method on the frame, each output scored against the frame's ground truth.
+void PerceiveAndScore(Methods& methods, const render::SensorFrame& frame,
+                      const render::SensorFrame* previous, const sim::TruthFrame& truth,
+                      const FrameLoop& loop, RunResult* run) {
+  double scoring_ms = 0;
+  for (size_t m = 0; m < methods.size(); ++m) {
+    MethodRun& method = run->methods[m];
+    Stopwatch sw;
+    perception::PerceptionOutput out = methods[m]->Process(frame, previous);
+    run->stage_ms["perception:" + method.name].push_back(sw.Lap());
+    method.scores.push_back(scoring::ScoreFrame(truth, out, run->scenario.scoring));
+    if (method.groups)
+      method.crowd_scores.push_back(
+          scoring::ScoreCrowdFrame(truth, loop.images.agent_index, out, loop.crowd_scoring));
+    scoring_ms += sw.Lap();
+    method.outputs.push_back(std::move(out));
+  }
+  run->stage_ms["scoring"].push_back(scoring_ms);
+}
+
+/// crowd_flow's flow and groups pictures of the frame, and the two side by side in the video.
+void SaveCrowdFlowPictures(const fs::path& dir, const std::string& stem,
+                           const render::SensorFrame& frame, const sim::TruthFrame& truth,
+                           const RunResult& run, cv::VideoWriter* video) {
+  for (const MethodRun& m : run.methods) {
+    if (!m.groups || m.name != "crowd_flow") continue;
+    const cv::Mat flow_img = DrawFlowOverlay(frame, m.outputs.back());
+    const cv::Mat groups_img = DrawGroupsTopDown(run.scenario, truth, m.outputs.back());
+    WritePng(dir / (stem + "_flow.png"), flow_img);
+    WritePng(dir / (stem + "_groups.png"), groups_img);
+    // The same two side by side as a video (OpenCV's own MJPEG writer: no codec needed).
+    cv::Mat side;
+    cv::resize(groups_img, side, {groups_img.cols * flow_img.rows / groups_img.rows, flow_img.rows});
+    cv::Mat both;
+    cv::hconcat(flow_img, side, both);
+    if (!video->isOpened()) {
+      const fs::path path = dir.parent_path() / "crowd_flow.avi";
+      video->open(path.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                  run.scenario.frame_rate_hz, both.size());
+      CB_CHECK(video->isOpened(), "cannot write " << path.string());
+    }
+    video->write(both);
+    break;
+  }
+}
+
+/// The --save-frames pictures of frame `i` into `dir`.
+void SaveFramePictures(const fs::path& dir, int i, const render::SensorFrame& frame,
+                       const sim::TruthFrame& truth, const RunResult& run, cv::VideoWriter* video) {
+  char stem_chars[32];
+  std::snprintf(stem_chars, sizeof stem_chars, "%06d", i);
+  const std::string stem = stem_chars;
+  WritePng(dir / (stem + "_rgb.png"), frame.bgr);
+  cv::Mat depth_mm;
+  frame.depth_m.convertTo(depth_mm, CV_16U, 1000.0);
+  WritePng(dir / (stem + "_depth.png"), depth_mm);
+  // Why each pixel has no depth: the codes (render::InvalidReason) and a picture of them.
+  WritePng(dir / (stem + "_reason.png"), frame.invalid);
+  WritePng(dir / (stem + "_invalid.png"), render::ReasonImage(frame.invalid));
+  const bool any = !run.methods.empty();
+  const perception::PerceptionOutput* out = any ? &run.methods[0].outputs.back() : nullptr;
+  const scoring::FrameScore* score = any ? &run.methods[0].scores.back() : nullptr;
+  WritePng(dir / (stem + "_overlay.png"),
+           DrawOverlay(frame, truth, out, score, run.scenario.scoring));
+  WritePng(dir / (stem + "_topdown.png"), DrawTopDown(run.scenario, truth, out, score));
+  SaveCrowdFlowPictures(dir, stem, frame, truth, run, video);
+}
+
+/// One frame: rendered and sensed, perceived, scored, its pictures saved when `frames_dir` is
+/// given, its ground truth kept.
+void StepFrame(int i, render::FrameSource& source, Methods& methods, const fs::path& frames_dir,
+               FrameLoop* loop, RunResult* run) {
+  render::SensorFrame& frame = loop->frames[i % 2];
+  const render::SensorFrame* previous = i > 0 ? &loop->frames[(i + 1) % 2] : nullptr;
+  sim::TruthFrame truth;
+  render::FrameTimings ft;
+  source.Next(&frame, &truth, loop->any_groups ? &loop->images : nullptr, &ft);
+  RecordSourceTimes(ft, run->scenario.sensor.NeedsProjectorDepth(), run);
+  loop->invalid.Add(frame.invalid);
+  PerceiveAndScore(methods, frame, previous, truth, *loop, run);
+  if (!frames_dir.empty()) SaveFramePictures(frames_dir, i, frame, truth, *run, &loop->video);
+  run->truth.push_back(std::move(truth));
+}
+
+/// Per method the summaries over all frames (with the group methods' splits and merges against
+/// the motion model's), and the invalid-pixel fractions.
+void Summarise(const InvalidTally& invalid, std::vector<crowds::GroupEvent> group_events,
+               RunResult* run) {
+  run->group_events = std::move(group_events);
   std::vector<scoring::ChangeEvent> true_changes;
-  for (const crowds::GroupEvent& e : run.group_events)
+  for (const crowds::GroupEvent& e : run->group_events)
     true_changes.push_back({e.type == crowds::GroupEvent::Type::kSplit, e.time_s});
-  for (auto& m : run.methods) {
+  for (auto& m : run->methods) {
     m.summary = scoring::Summarise(m.scores);
     if (!m.groups) continue;
     m.crowd_summary = scoring::SummariseCrowd(m.crowd_scores);
@@ -196,22 +243,54 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
   }
   for (int r = 0; r < render::kInvalidReasonCount; ++r)
     if (r != 0)
-      run.invalid_fraction[render::InvalidReasonName(static_cast<render::InvalidReason>(r))] =
-          pixel_count > 0 ? invalid_count[r] / pixel_count : 0.0;
-  run.wall_s = wall.ElapsedMs() / 1000.0;
-  if (writing) {
+      run->invalid_fraction[render::InvalidReasonName(static_cast<render::InvalidReason>(r))] =
+          invalid.pixels > 0 ? invalid.count[r] / invalid.pixels : 0.0;
+}
+
+void WriteResults(const RunResult& run, const fs::path& out) {
+  WriteFileAtomic(out / "frames.csv", FramesCsv(run));
+  WriteFileAtomic(out / "truth.csv", TruthCsv(run));
+  WriteFileAtomic(out / "group_events.csv", GroupEventsCsv(run));
+  WriteFileAtomic(out / "crowd.csv", CrowdCsv(run));
+  WriteFileAtomic(out / "detections.csv", DetectionsCsv(run));
+  WriteFileAtomic(out / "timings.csv", TimingsCsv(run));
+  const bool any = !run.methods.empty();
+  WritePng(out / "topdown.png",
+           DrawTopDownRun(run.scenario, run.truth, any ? &run.methods[0].outputs : nullptr,
+                          any ? &run.methods[0].scores : nullptr));
+  WriteFileAtomic(out / "report.json", ReportJson(run));
+}
+
+/// Open the outputs, step every frame (stopping between frames on SIGINT / SIGTERM), summarise,
+/// write and put the folder in place.
+RunResult Run(const Scenario& scenario, const RunOptions& options,
+              std::optional<StagedDir>& staged) {
+  Stopwatch wall;
+  RunResult run;
+  run.scenario = scenario;
+  run.frames = options.frames > 0 ? options.frames : scenario.frame_count();
+  const bool save_frames = options.save_frames || scenario.save_frames;
+  Methods methods = MakeMethods(scenario, &run);
+  const fs::path out = OpenOutputs(options, save_frames, staged);
+  render::FrameSource source(scenario.SourceConfig());
+  DescribeSource(source, options, out, &run);
+  run.stage_order = StageOrder(scenario, run.methods);
+
+  FrameLoop loop;
+  for (const auto& m : run.methods) loop.any_groups = loop.any_groups || m.groups;
+  loop.crowd_scoring = scenario.CrowdScoring();
+  const fs::path frames_dir = !out.empty() && save_frames ? out / "frames" : fs::path();
+  for (int i = 0; i < run.frames; ++i) {
     ThrowIfInterrupted();
-    WriteFileAtomic(out / "frames.csv", FramesCsv(run));
-    WriteFileAtomic(out / "truth.csv", TruthCsv(run));
-    WriteFileAtomic(out / "group_events.csv", GroupEventsCsv(run));
-    WriteFileAtomic(out / "crowd.csv", CrowdCsv(run));
-    WriteFileAtomic(out / "detections.csv", DetectionsCsv(run));
-    WriteFileAtomic(out / "timings.csv", TimingsCsv(run));
-    const bool any = !run.methods.empty();
-    WritePng(out / "topdown.png",
-             DrawTopDownRun(scenario, run.truth, any ? &run.methods[0].outputs : nullptr,
-                            any ? &run.methods[0].scores : nullptr));
-    WriteFileAtomic(out / "report.json", ReportJson(run));
+    StepFrame(i, source, methods, frames_dir, &loop, &run);
+    if (options.progress) Progress(i + 1, run.frames, wall.ElapsedMs() / 1000.0);
+  }
+  loop.video.release();
+  Summarise(loop.invalid, source.world().crowd().group_events(), &run);
+  run.wall_s = wall.ElapsedMs() / 1000.0;
+  if (!out.empty()) {
+    ThrowIfInterrupted();
+    WriteResults(run, out);
     ThrowIfInterrupted();
     staged->Commit();
   }
