@@ -27,3 +27,7 @@ crowdbench_add_test(ground_plane_average_test SOURCES crowdflow/ground_plane_ave
 crowdbench_add_test(group_tracker_test SOURCES crowdflow/group_tracker_test.cc
                     DEPS crowdbench::crowdflow)
 crowdbench_add_test(crowd_score_test SOURCES scoring/crowd_score_test.cc DEPS crowdbench::scoring)
+crowdbench_add_test(output_safety_test SOURCES apps/output_safety_test.cc DEPS crowdbench::common
+                    TIMEOUT 300)
+target_compile_definitions(output_safety_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
+add_dependencies(output_safety_test crowdbench)

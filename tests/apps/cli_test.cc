@@ -1,40 +1,23 @@
 // The command line as a user meets it: bad input gives one clear line and a non-zero exit, and
 // nothing already written is lost.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "common/files.h"
+#include "tests/apps/shell.h"
 
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout + stderr
-};
+using Result = crowdbench::testing::ShellResult;
+using crowdbench::testing::Lines;
 
 Result Crowdbench(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + " " + std::string(CROWDBENCH_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
+  return crowdbench::testing::RunShell(env + " " + std::string(CROWDBENCH_BINARY) + " " + args + " 2>&1");
 }
 
 TEST(CliTest, UnknownKeyNamesFileLineAndKey) {
