@@ -2,16 +2,20 @@
 //   crowdbench run [SCENARIO.yaml] [--out DIR] [--force] [--frames N] [--seed N] [--save-frames]
 //                  [--profile]
 //   crowdbench validate SCENARIO.yaml
-//   crowdbench gallery --out DIR
+//   crowdbench schema [--csv] [--update docs/scenario.md]
+//   crowdbench gallery --out DIR [--force]
 //   crowdbench step-sweep [SCENARIO.yaml] [--steps 2,4,8,16] [--frames N] [--flow dis|farneback]
 //                         [--out DIR] [--force]
 //   crowdbench sensor-check [--out DIR] [--force] [--frames N] [--model kinect_v1|kinect_v2|both]
+// Exit status: 0 done, 1 error (one line on stderr), 130 / 143 stopped by SIGINT / SIGTERM.
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <optional>
 
 #include "apps/gallery.h"
@@ -23,19 +27,24 @@
 #include "apps/step_sweep.h"
 #include "common/error.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 
 namespace cb = crowdbench;
 
 namespace {
+
+// ---------------------------------------------------------------------------------------------
+// The scenario
 
 struct Loaded {
   cb::apps::Scenario scenario;
   std::string yaml;
 };
 
+/// The scenario at `path` (the built-in default when empty), with `seed` replacing the file's.
 Loaded Load(const std::string& path, std::optional<uint64_t> seed) {
   Loaded l;
-  l.yaml = path.empty() ? cb::apps::DefaultScenarioYaml() : cb::ReadFile(path);
+  l.yaml = path.empty() ? cb::apps::DefaultScenarioYaml() : cb::ReadFile(path, cb::kMaxScenarioBytes);
   const std::string source = path.empty() ? "<built-in default>" : path;
   l.scenario = cb::apps::ParseScenario(l.yaml, source);
   if (seed) {
@@ -50,6 +59,225 @@ Loaded Load(const std::string& path, std::optional<uint64_t> seed) {
   return l;
 }
 
+/// --seed as the file's `seed` key takes it: an integer in [0, 2^64 - 1], nothing clamped.
+uint64_t ParseSeed(const std::string& text) {
+  uint64_t seed = 0;
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, seed);
+  CB_CHECK(!text.empty() && r.ptr == end && r.ec == std::errc(),
+           "--seed: expected an integer in [0, " << std::numeric_limits<uint64_t>::max()
+                                                 << "], got '" << text << "'");
+  return seed;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The subcommands: their options, then what each does. Each sets `*output` to its output
+// folder before it starts writing, for the message when it is interrupted.
+
+struct RunArgs {
+  std::string scenario, out, seed;
+  CLI::Option* seed_option = nullptr;
+  bool force = false, save_frames = false, profile = false;
+  int frames = -1;
+};
+
+struct SweepArgs {
+  std::string scenario, out, flow;
+  std::vector<int> steps{2, 4, 6, 8, 10, 12, 14, 16};
+  bool force = false;
+  int frames = -1;
+};
+
+struct CheckArgs {
+  std::string out = "runs/sensor_check", model = "both";
+  bool force = false;
+  int frames = 20;
+};
+
+struct GalleryArgs {
+  std::string out;
+  bool force = false;
+};
+
+constexpr const char* kForceHelp =
+    "Replace an earlier crowdbench run in the output folder (a folder holding anything else is "
+    "never replaced)";
+
+CLI::App* AddRun(CLI::App& app, RunArgs* a) {
+  CLI::App* run = app.add_subcommand("run", "Run a scenario (the built-in default without a file)");
+  run->add_option("scenario", a->scenario, "Scenario YAML (see docs/scenario.md)");
+  run->add_option("--out", a->out, "Output folder (default: runs/<scenario name>)");
+  run->add_flag("--force", a->force, kForceHelp);
+  run->add_option("--frames", a->frames, "Number of frames (overrides duration_s)")
+      ->check(CLI::Range(1, 1000000));
+  a->seed_option = run->add_option("--seed", a->seed,
+                                   "Scenario seed in [0, 18446744073709551615] (overrides the file's)");
+  run->add_flag("--save-frames", a->save_frames, "Also write RGB, 16-bit depth and overlay PNGs");
+  run->add_flag("--profile", a->profile, "Print per-stage milliseconds per frame");
+  return run;
+}
+
+CLI::App* AddValidate(CLI::App& app, std::string* path) {
+  CLI::App* validate = app.add_subcommand("validate", "Check a scenario file without running it");
+  validate->add_option("scenario", *path, "Scenario YAML")->required();
+  return validate;
+}
+
+CLI::App* AddGallery(CLI::App& app, GalleryArgs* a) {
+  CLI::App* gallery = app.add_subcommand(
+      "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
+  gallery->add_option("--out", a->out, "Output folder")->required();
+  gallery->add_flag("--force", a->force, kForceHelp);
+  return gallery;
+}
+
+CLI::App* AddSensorCheck(CLI::App& app, CheckArgs* a) {
+  CLI::App* check = app.add_subcommand(
+      "sensor-check",
+      "Measure the sensor models on rendered calibration scenes against their formulas");
+  check->add_option("--out", a->out, "Output folder (default: runs/sensor_check)");
+  check->add_flag("--force", a->force, kForceHelp);
+  check->add_option("--frames", a->frames, "Noise draws per scene")->check(CLI::Range(2, 1000));
+  check->add_option("--model", a->model, "kinect_v1, kinect_v2 or both")
+      ->check(CLI::IsMember({"kinect_v1", "kinect_v2", "both"}));
+  return check;
+}
+
+CLI::App* AddStepSweep(CLI::App& app, SweepArgs* a) {
+  CLI::App* sweep = app.add_subcommand(
+      "step-sweep", "Detected, Covered and time of crowd_flow against its sampling step (seed 000, Fig. 8)");
+  sweep->add_option("scenario", a->scenario, "Scenario YAML (the built-in default without one)");
+  sweep->add_option("--steps", a->steps, "Steps in px")->delimiter(',')->check(CLI::Range(1, 64));
+  sweep->add_option("--frames", a->frames, "Number of frames")->check(CLI::Range(2, 100000));
+  sweep->add_option("--flow", a->flow, "Optical flow")->check(CLI::IsMember({"dis", "farneback"}));
+  sweep->add_option("--out", a->out, "Output folder (default: runs/<scenario>_step_sweep)");
+  sweep->add_flag("--force", a->force, kForceHelp);
+  return sweep;
+}
+
+int Validate(const std::string& path) {
+  const Loaded l = Load(path, std::nullopt);
+  std::printf("%s: valid (%s, %s, %d frames at %g Hz)\n", path.c_str(), l.scenario.name.c_str(),
+              l.scenario.AgentsText().c_str(), l.scenario.frame_count(), l.scenario.frame_rate_hz);
+  return 0;
+}
+
+struct SchemaArgs {
+  bool csv = false;
+  std::string update;  ///< A Markdown file whose schema blocks to regenerate.
+};
+
+CLI::App* AddSchema(CLI::App& app, SchemaArgs* a) {
+  CLI::App* schema = app.add_subcommand(
+      "schema", "Every scenario key with its type, unit, range, default and meaning");
+  schema->add_flag("--csv", a->csv, "As CSV (default: Markdown tables)");
+  schema->add_option("--update", a->update,
+                     "Regenerate the schema blocks of this Markdown file (docs/scenario.md)");
+  return schema;
+}
+
+std::string Quoted(const std::string& v) {
+  std::string o = "\"";
+  for (char c : v) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return o + "\"";
+}
+
+int Schema(const SchemaArgs& a) {
+  const std::vector<cb::config::SchemaRow> rows = cb::apps::ScenarioSchema();
+  if (!a.update.empty()) {
+    const std::string before = cb::ReadFile(a.update);
+    const std::string after = cb::apps::UpdateSchemaBlocks(before, rows);
+    for (const std::string& s : cb::apps::SectionsWithoutBlock(after, rows))
+      std::fprintf(stderr, "schema: no block lists %s\n", s.empty() ? "the top level" : s.c_str());
+    if (after != before) cb::WriteFileAtomic(a.update, after);
+    std::printf("%s: %s\n", a.update.c_str(), after != before ? "updated" : "up to date");
+    return 0;
+  }
+  if (!a.csv) {
+    std::fputs(cb::config::SchemaMarkdown(rows).c_str(), stdout);
+    return 0;
+  }
+  std::printf("path,type,unit,range,default,meaning\n");
+  for (const auto& r : rows) {
+    std::printf("%s,%s,%s,%s,%s,%s\n", Quoted(r.Path()).c_str(), Quoted(r.type).c_str(),
+                Quoted(r.unit).c_str(), Quoted(r.range).c_str(), Quoted(r.default_value).c_str(),
+                Quoted(r.meaning).c_str());
+  }
+  return 0;
+}
+
+int Gallery(const GalleryArgs& a, std::string* output) {
+  *output = a.out;
+  cb::apps::WriteKindGallery(a.out, a.force);
+  std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", a.out.c_str());
+  return 0;
+}
+
+int StepSweep(const SweepArgs& a, std::string* output) {
+  Loaded l = Load(a.scenario, std::nullopt);
+  namespace crowd_flow = cb::perception::crowd_flow;
+  auto& flow_config =
+      l.scenario.method_configs.Get<crowd_flow::CrowdFlowConfig>(crowd_flow::kMethodName);
+  if (a.flow == "dis") flow_config.flow = crowd_flow::FlowAlgorithm::kDis;
+  if (a.flow == "farneback") flow_config.flow = crowd_flow::FlowAlgorithm::kFarneback;
+  *output = a.out.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) + "_step_sweep" : a.out;
+  cb::CheckOutputDir(*output, a.force);  // before minutes of rendering
+  const cb::apps::StepSweepResult r =
+      cb::apps::RunStepSweep(l.scenario, a.steps, a.frames, ::isatty(STDERR_FILENO));
+  cb::apps::WriteStepSweep(r, *output, a.force);
+  std::cout << cb::apps::StepSweepTable(r);
+  std::cout << "results: " << *output << "/ (step_sweep.csv, step_sweep.txt, step_sweep.png)\n";
+  return 0;
+}
+
+int SensorCheck(const CheckArgs& a, std::string* output) {
+  cb::apps::SensorCheckOptions o;
+  o.frames = a.frames;
+  if (a.model == "kinect_v1") o.models = {cb::render::DepthModel::kKinectV1};
+  if (a.model == "kinect_v2") o.models = {cb::render::DepthModel::kKinectV2};
+  *output = a.out;
+  cb::CheckOutputDir(a.out, a.force);  // before minutes of rendering
+  std::fprintf(stderr, "sensor-check: rendering calibration scenes...\n");
+  const cb::apps::SensorCheckResult r = cb::apps::RunSensorCheck(o);
+  cb::apps::WriteSensorCheck(r, a.out, a.force);
+  std::cout << cb::apps::SensorCheckTable(r);
+  std::cout << "results: " << a.out
+            << "/ (sensor_noise.csv, sensor_shadow.csv, sensor_reasons.csv, sensor_check.png, "
+               "box_reasons.png)\n";
+  return 0;
+}
+
+int Run(const RunArgs& a, std::string* output) {
+  std::optional<uint64_t> seed;
+  if (a.seed_option->count() > 0) seed = ParseSeed(a.seed);
+  const Loaded l = Load(a.scenario, seed);
+  cb::apps::RunOptions options;
+  options.out_dir = a.out.empty() ? "runs/" + cb::PortableFileName(l.scenario.name) : a.out;
+  options.force = a.force;
+  options.frames = a.frames;
+  options.save_frames = a.save_frames;
+  options.progress = ::isatty(STDERR_FILENO);
+  options.scenario_yaml = l.yaml;
+  *output = options.out_dir.string();
+  const cb::apps::RunResult result = cb::apps::RunScenario(l.scenario, options);
+  std::cout << cb::apps::SummaryTable(result);
+  if (a.profile) std::cout << "\n" << cb::apps::ProfileTable(result);
+  std::cout << "results: " << options.out_dir.string() << "/ (report.json, frames.csv, truth.csv"
+            << (a.save_frames || l.scenario.save_frames ? ", frames/*.png" : "") << ")\n";
+  return 0;
+}
+
+/// The one line of a run stopped by SIGINT / SIGTERM; @returns its exit status.
+int ReportInterrupted(const cb::Interrupted& e, const std::string& output) {
+  if (::isatty(STDERR_FILENO)) std::fputc('\n', stderr);  // past the progress bar
+  if (output.empty())
+    std::fprintf(stderr, "crowdbench: %s\n", e.what());
+  else
+    std::fprintf(stderr, "crowdbench: %s; nothing written to %s\n", e.what(),
+                 cb::OneLine(output).c_str());
+  return e.exit_status();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -58,70 +286,18 @@ int main(int argc, char** argv) {
       "streams, scored against exact ground truth.",
       "crowdbench"};
   app.require_subcommand(1);
-
-  std::string scenario_path, out_dir;
-  bool force = false, save_frames = false, profile = false;
-  int frames = -1;
-  std::optional<uint64_t> seed;
-  CLI::App* run = app.add_subcommand("run", "Run a scenario (the built-in default without a file)");
-  run->add_option("scenario", scenario_path, "Scenario YAML (see docs/scenario.md)");
-  run->add_option("--out", out_dir, "Output folder (default: runs/<scenario name>)");
-  run->add_flag("--force", force, "Replace the results in an existing output folder");
-  run->add_option("--frames", frames, "Number of frames (overrides duration_s)")
-      ->check(CLI::Range(1, 1000000));
-  run->add_option("--seed", seed, "Scenario seed (overrides the file's)")
-      ->check(CLI::Validator(
-          [](const std::string& v) {
-            return v.find_first_not_of("0123456789") == std::string::npos && !v.empty()
-                       ? std::string()
-                       : "must be a non-negative integer, got " + v;
-          },
-          "UINT"));
-  run->add_flag("--save-frames", save_frames, "Also write RGB, 16-bit depth and overlay PNGs");
-  run->add_flag("--profile", profile, "Print per-stage milliseconds per frame");
-
+  RunArgs run_args;
   std::string validate_path;
-  CLI::App* validate = app.add_subcommand("validate", "Check a scenario file without running it");
-  validate->add_option("scenario", validate_path, "Scenario YAML")->required();
-
-  std::string schema_update;
-  bool schema_csv = false;
-  CLI::App* schema = app.add_subcommand(
-      "schema", "Every scenario key with its type, unit, range, default and meaning");
-  schema->add_flag("--csv", schema_csv, "As CSV (default: Markdown tables)");
-  schema->add_option("--update", schema_update,
-                     "Regenerate the schema blocks of this Markdown file (docs/scenario.md)");
-
-  std::string gallery_dir;
-  CLI::App* gallery = app.add_subcommand(
-      "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
-  gallery->add_option("--out", gallery_dir, "Output folder")->required();
-
-  std::string check_dir = "runs/sensor_check", check_model = "both";
-  bool check_force = false;
-  int check_frames = 20;
-  CLI::App* check = app.add_subcommand(
-      "sensor-check",
-      "Measure the sensor models on rendered calibration scenes against their formulas");
-  check->add_option("--out", check_dir, "Output folder (default: runs/sensor_check)");
-  check->add_flag("--force", check_force, "Replace the results in an existing output folder");
-  check->add_option("--frames", check_frames, "Noise draws per scene")->check(CLI::Range(2, 1000));
-  check->add_option("--model", check_model, "kinect_v1, kinect_v2 or both")
-      ->check(CLI::IsMember({"kinect_v1", "kinect_v2", "both"}));
-
-  std::string sweep_path, sweep_dir, sweep_flow;
-  std::vector<int> sweep_steps{2, 4, 6, 8, 10, 12, 14, 16};
-  bool sweep_force = false;
-  int sweep_frames = -1;
-  CLI::App* sweep = app.add_subcommand(
-      "step-sweep", "Detected, Covered and time of crowd_flow against its sampling step (seed 000, Fig. 8)");
-  sweep->add_option("scenario", sweep_path, "Scenario YAML (the built-in default without one)");
-  sweep->add_option("--steps", sweep_steps, "Steps in px")->delimiter(',')->check(CLI::Range(1, 64));
-  sweep->add_option("--frames", sweep_frames, "Number of frames")->check(CLI::Range(2, 100000));
-  sweep->add_option("--flow", sweep_flow, "Optical flow")->check(CLI::IsMember({"dis", "farneback"}));
-  sweep->add_option("--out", sweep_dir, "Output folder (default: runs/<scenario>_step_sweep)");
-  sweep->add_flag("--force", sweep_force, "Replace the results in an existing output folder");
-
+  GalleryArgs gallery_args;
+  CheckArgs check_args;
+  SweepArgs sweep_args;
+  SchemaArgs schema_args;
+  CLI::App* run = AddRun(app, &run_args);
+  CLI::App* validate = AddValidate(app, &validate_path);
+  CLI::App* gallery = AddGallery(app, &gallery_args);
+  CLI::App* check = AddSensorCheck(app, &check_args);
+  CLI::App* sweep = AddStepSweep(app, &sweep_args);
+  CLI::App* schema = AddSchema(app, &schema_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help
@@ -131,95 +307,22 @@ int main(int argc, char** argv) {
     return 1;
   }
 
+  std::string output;  // the running subcommand's output folder, once known
   try {
-    if (*validate) {
-      const Loaded l = Load(validate_path, std::nullopt);
-      std::printf("%s: valid (%s, %s, %d frames at %g Hz)\n", validate_path.c_str(),
-                  l.scenario.name.c_str(), l.scenario.AgentsText().c_str(),
-                  l.scenario.frame_count(), l.scenario.frame_rate_hz);
-      return 0;
-    }
-    if (*schema) {
-      const std::vector<cb::config::SchemaRow> rows = cb::apps::ScenarioSchema();
-      if (!schema_update.empty()) {
-        const std::string before = cb::ReadFile(schema_update);
-        const std::string after = cb::apps::UpdateSchemaBlocks(before, rows);
-        for (const std::string& s : cb::apps::SectionsWithoutBlock(after, rows))
-          std::fprintf(stderr, "schema: no block lists %s\n", s.empty() ? "the top level" : s.c_str());
-        if (after != before) cb::WriteFileAtomic(schema_update, after);
-        std::printf("%s: %s\n", schema_update.c_str(), after != before ? "updated" : "up to date");
-        return 0;
-      }
-      if (schema_csv) {
-        std::printf("path,type,unit,range,default,meaning\n");
-        auto q = [](const std::string& v) {
-          std::string o = "\"";
-          for (char c : v) o += c == '"' ? std::string("\"\"") : std::string(1, c);
-          return o + "\"";
-        };
-        for (const auto& r : rows)
-          std::printf("%s,%s,%s,%s,%s,%s\n", q(r.Path()).c_str(), q(r.type).c_str(), q(r.unit).c_str(),
-                      q(r.range).c_str(), q(r.default_value).c_str(), q(r.meaning).c_str());
-        return 0;
-      }
-      std::fputs(cb::config::SchemaMarkdown(rows).c_str(), stdout);
-      return 0;
-    }
-    if (*gallery) {
-      cb::apps::WriteKindGallery(gallery_dir);
-      std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", gallery_dir.c_str());
-      return 0;
-    }
-    if (*sweep) {
-      Loaded l = Load(sweep_path, std::nullopt);
-      namespace crowd_flow = cb::perception::crowd_flow;
-      auto& flow_config =
-          l.scenario.method_configs.Get<crowd_flow::CrowdFlowConfig>(crowd_flow::kMethodName);
-      if (sweep_flow == "dis") flow_config.flow = crowd_flow::FlowAlgorithm::kDis;
-      if (sweep_flow == "farneback") flow_config.flow = crowd_flow::FlowAlgorithm::kFarneback;
-      const std::string dir = sweep_dir.empty() ? "runs/" + l.scenario.name + "_step_sweep" : sweep_dir;
-      cb::CheckOutputDir(dir, sweep_force);
-      const cb::apps::StepSweepResult r =
-          cb::apps::RunStepSweep(l.scenario, sweep_steps, sweep_frames, ::isatty(STDERR_FILENO));
-      cb::apps::WriteStepSweep(r, dir, sweep_force);
-      std::cout << cb::apps::StepSweepTable(r);
-      std::cout << "results: " << dir << "/ (step_sweep.csv, step_sweep.txt, step_sweep.png)\n";
-      return 0;
-    }
-    if (*check) {
-      cb::apps::SensorCheckOptions o;
-      o.frames = check_frames;
-      if (check_model == "kinect_v1") o.models = {cb::render::DepthModel::kKinectV1};
-      if (check_model == "kinect_v2") o.models = {cb::render::DepthModel::kKinectV2};
-      cb::CheckOutputDir(check_dir, check_force);  // before minutes of rendering
-      std::fprintf(stderr, "sensor-check: rendering calibration scenes...\n");
-      const cb::apps::SensorCheckResult r = cb::apps::RunSensorCheck(o);
-      cb::apps::WriteSensorCheck(r, check_dir, check_force);
-      std::cout << cb::apps::SensorCheckTable(r);
-      std::cout << "results: " << check_dir
-                << "/ (sensor_noise.csv, sensor_shadow.csv, sensor_reasons.csv, sensor_check.png, "
-                   "box_reasons.png)\n";
-      return 0;
-    }
-    const Loaded l = Load(scenario_path, seed);
-    cb::apps::RunOptions options;
-    options.out_dir = out_dir.empty() ? "runs/" + l.scenario.name : out_dir;
-    options.force = force;
-    options.frames = frames;
-    options.save_frames = save_frames;
-    options.progress = ::isatty(STDERR_FILENO);
-    options.scenario_yaml = l.yaml;
-    const cb::apps::RunResult result = cb::apps::RunScenario(l.scenario, options);
-    std::cout << cb::apps::SummaryTable(result);
-    if (profile) std::cout << "\n" << cb::apps::ProfileTable(result);
-    std::cout << "results: " << options.out_dir.string() << "/ (report.json, frames.csv, truth.csv"
-              << (save_frames || l.scenario.save_frames ? ", frames/*.png" : "") << ")\n";
-    return 0;
-  } catch (const cb::Error& e) {
-    std::fprintf(stderr, "crowdbench: error: %s\n", e.what());
+    if (*validate) return Validate(validate_path);
+    if (*schema) return Schema(schema_args);
+    cb::InstallInterruptHandlers();
+    if (*gallery) return Gallery(gallery_args, &output);
+    if (*sweep) return StepSweep(sweep_args, &output);
+    if (*check) return SensorCheck(check_args, &output);
+    if (*run) return Run(run_args, &output);
     return 1;
+  } catch (const cb::Interrupted& e) {
+    return ReportInterrupted(e, output);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "crowdbench: error: %s\n", e.what());
+    // An error that a signal caused (a read or write it cut short) is the signal's.
+    if (cb::InterruptSignal() != 0) return ReportInterrupted(cb::Interrupted(cb::InterruptSignal()), output);
+    std::fprintf(stderr, "crowdbench: error: %s\n", cb::OneLine(e.what()).c_str());
     return 1;
   }
 }

@@ -8,6 +8,7 @@
 #include "apps/pictures.h"
 #include "common/error.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 #include "common/format.h"
 #include "common/stats.h"
 #include "render/frame_source.h"
@@ -160,6 +161,7 @@ NoiseRow MeasureWall(DepthModel model, double d, double angle_deg, const SensorC
     double sum = 0, sum2 = 0;
     int n = 0, valid = 0;
     for (int f = 0; f < o.frames; ++f) {
+      ThrowIfInterrupted();
       cv::Mat depth, why;
       s.Apply(Inputs(r), f, &depth, &why);
       if (pass == 0) AddReasons(why, &count);
@@ -213,6 +215,7 @@ ShadowRow MeasureBox(double z_box, double z_wall, const SensorCheckOptions& o,
   std::vector<double> widths, count(render::kInvalidReasonCount, 0.0);
   const uint8_t shadow = static_cast<uint8_t>(InvalidReason::kShadow);
   for (int f = 0; f < o.frames; ++f) {
+    ThrowIfInterrupted();
     cv::Mat depth, why;
     sensor.Apply(Inputs(r), f, &depth, &why);
     AddReasons(why, &count);
@@ -416,15 +419,14 @@ cv::Mat SensorCheckPlot(const SensorCheckResult& r) {
 }
 
 void WriteSensorCheck(const SensorCheckResult& r, const fs::path& out_dir, bool force) {
-  StagedDir staged(out_dir, force);
-  const fs::path& p = staged.path();
-  WriteFileAtomic(p / "sensor_noise.csv", NoiseCsv(r));
-  WriteFileAtomic(p / "sensor_shadow.csv", ShadowCsv(r));
-  WriteFileAtomic(p / "sensor_reasons.csv", ReasonsCsv(r));
-  WriteFileAtomic(p / "sensor_check.txt", SensorCheckTable(r));
-  WritePng(p / "sensor_check.png", SensorCheckPlot(r));
-  if (!r.box_reasons.empty()) WritePng(p / "box_reasons.png", r.box_reasons);
-  staged.Commit();
+  WriteStaged(out_dir, force, "sensor-check", [&r](const fs::path& p) {
+    WriteFileAtomic(p / "sensor_noise.csv", NoiseCsv(r));
+    WriteFileAtomic(p / "sensor_shadow.csv", ShadowCsv(r));
+    WriteFileAtomic(p / "sensor_reasons.csv", ReasonsCsv(r));
+    WriteFileAtomic(p / "sensor_check.txt", SensorCheckTable(r));
+    WritePng(p / "sensor_check.png", SensorCheckPlot(r));
+    if (!r.box_reasons.empty()) WritePng(p / "box_reasons.png", r.box_reasons);
+  });
 }
 
 }  // namespace crowdbench::apps

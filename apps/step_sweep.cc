@@ -8,6 +8,7 @@
 #include "apps/pictures.h"
 #include "common/error.h"
 #include "common/files.h"
+#include "common/interrupt.h"
 #include "common/format.h"
 #include "common/stats.h"
 #include "common/stopwatch.h"
@@ -41,6 +42,7 @@ StepSweepResult RunStepSweep(const Scenario& scenario, const std::vector<int>& s
   render::TruthImages images;
   Stopwatch wall;
   for (int i = 0; i < result.frames; ++i) {
+    ThrowIfInterrupted();
     render::SensorFrame& frame = frame_buffers[i % 2];
     const render::SensorFrame* previous = i > 0 ? &frame_buffers[(i + 1) % 2] : nullptr;
     sim::TruthFrame truth;
@@ -140,11 +142,11 @@ cv::Mat SweepPlot(const StepSweepResult& r) {
 }  // namespace
 
 void WriteStepSweep(const StepSweepResult& r, const std::filesystem::path& out_dir, bool force) {
-  StagedDir staged(out_dir, force);
-  WriteFileAtomic(staged.path() / "step_sweep.csv", StepSweepCsv(r));
-  WriteFileAtomic(staged.path() / "step_sweep.txt", StepSweepTable(r));
-  WritePng(staged.path() / "step_sweep.png", SweepPlot(r));
-  staged.Commit();
+  WriteStaged(out_dir, force, "step-sweep", [&r](const std::filesystem::path& p) {
+    WriteFileAtomic(p / "step_sweep.csv", StepSweepCsv(r));
+    WriteFileAtomic(p / "step_sweep.txt", StepSweepTable(r));
+    WritePng(p / "step_sweep.png", SweepPlot(r));
+  });
 }
 
 }  // namespace crowdbench::apps

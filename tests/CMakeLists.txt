@@ -28,3 +28,7 @@ crowdbench_add_test(crowd_score_test SOURCES scoring/crowd_score_test.cc
                     DEPS crowdbench::scoring crowdbench::crowd_flow)
 crowdbench_add_test(config_test SOURCES common/config_test.cc DEPS crowdbench::common)
 crowdbench_add_test(schema_doc_test SOURCES apps/schema_doc_test.cc DEPS crowdbench::apps)
+crowdbench_add_test(output_safety_test SOURCES apps/output_safety_test.cc DEPS crowdbench::common
+                    TIMEOUT 300)
+target_compile_definitions(output_safety_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
+add_dependencies(output_safety_test crowdbench)
