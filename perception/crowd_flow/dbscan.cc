@@ -120,14 +120,34 @@ double HeadingDifferenceRad(double a_rad, double b_rad) {
   return d > kPi ? 2 * kPi - d : d;
 }
 
-DbscanResult Dbscan(const std::vector<FlowVector>& flow, double dt_s, const DbscanConfig& config) {
-  const Features f = ComputeFeatures(flow, dt_s, config);
-  const Thresholds th = MakeThresholds(config);
-  const int n = static_cast<int>(flow.size());
+namespace {
 
-  // Moving vectors sorted by grid cell. Cells slightly larger than eps_distance_m, so that any
-  // two neighbours lie in the same or adjacent cells despite rounding in x / cell.
-  const double inv_cell = 1.0 / (config.eps_distance_m * (1.0 + 1e-9));
+// The grid pass of Dbscan in four steps: the moving vectors sorted into a uniform grid, then the
+// three steps of the textbook algorithm over the pairs of neighbouring cells — (1) region queries
+// and core flags, (2) cores chained into clusters, (3) border vectors attached.
+
+struct Cell {
+  uint64_t key;
+  int begin, end;  // [begin, end) into the sorted vectors
+};
+
+// The moving vectors sorted by grid cell, their features copied in that order: the inner loop
+// walks contiguous memory.
+struct SortedGrid {
+  std::vector<double> x, y, u, v, speed;
+  std::vector<int> orig;   // sorted position → input index
+  std::vector<Cell> cells;  // the occupied cells, by key
+  // Per cell, the neighbouring cells whose key is larger (4 of the 8; -1 past the last): with
+  // the cell itself, each neighbouring pair is tested once.
+  std::vector<std::array<int, 4>> half_block;
+  int size() const { return static_cast<int>(orig.size()); }
+};
+
+// Cells slightly larger than eps_distance_m, so that any two neighbours lie in the same or
+// adjacent cells despite rounding in x / cell. Static vectors stay out.
+SortedGrid SortIntoGrid(const Features& f, double eps_distance_m) {
+  const int n = static_cast<int>(f.x.size());
+  const double inv_cell = 1.0 / (eps_distance_m * (1.0 + 1e-9));
   auto key_of = [](int64_t cx, int64_t cy) {
     return (static_cast<uint64_t>(cx + (int64_t{1} << 31)) << 32) |
            static_cast<uint64_t>(cy + (int64_t{1} << 31));
@@ -142,138 +162,185 @@ DbscanResult Dbscan(const std::vector<FlowVector>& flow, double dt_s, const Dbsc
   }
   std::sort(order.begin(), order.end());
   const int m = static_cast<int>(order.size());
-  // Sorted copies of the features: the inner loop walks contiguous memory.
-  std::vector<double> sx(m), sy(m), su(m), sv(m), ss(m);
-  std::vector<int> orig(m);
-  struct Cell {
-    uint64_t key;
-    int begin, end;
-  };
-  std::vector<Cell> cells;
+  SortedGrid g;
+  g.x.resize(m), g.y.resize(m), g.u.resize(m), g.v.resize(m), g.speed.resize(m);
+  g.orig.resize(m);
   for (int s = 0; s < m; ++s) {
     const int i = order[s].second;
-    sx[s] = f.x[i], sy[s] = f.y[i], su[s] = f.ux[i], sv[s] = f.uy[i], ss[s] = f.speed[i];
-    orig[s] = i;
-    if (cells.empty() || cells.back().key != order[s].first) cells.push_back({order[s].first, s, s});
-    cells.back().end = s + 1;
+    g.x[s] = f.x[i], g.y[s] = f.y[i], g.u[s] = f.ux[i], g.v[s] = f.uy[i], g.speed[s] = f.speed[i];
+    g.orig[s] = i;
+    if (g.cells.empty() || g.cells.back().key != order[s].first)
+      g.cells.push_back({order[s].first, s, s});
+    g.cells.back().end = s + 1;
   }
-  // Each neighbouring pair is tested once: a cell with itself and with the 4 of its 8 neighbours
-  // whose key is larger.
-  std::vector<std::array<int, 4>> half_block(cells.size());
+  return g;
+}
+
+void LinkHalfBlocks(SortedGrid* g) {
+  const std::vector<Cell>& cells = g->cells;
+  g->half_block.resize(cells.size());
   constexpr std::array<std::pair<int64_t, int64_t>, 4> kHalf = {{{0, 1}, {1, -1}, {1, 0}, {1, 1}}};
   for (size_t c = 0; c < cells.size(); ++c) {
     int k = 0;
-    half_block[c].fill(-1);
+    g->half_block[c].fill(-1);
     for (const auto& [dx, dy] : kHalf) {
       const uint64_t key = cells[c].key + static_cast<uint64_t>(dx * (int64_t{1} << 32) + dy);
       auto it = std::lower_bound(cells.begin() + c, cells.end(), key,
                                  [](const Cell& a, uint64_t v) { return a.key < v; });
-      if (it != cells.end() && it->key == key) half_block[c][k++] = static_cast<int>(it - cells.begin());
+      if (it != cells.end() && it->key == key)
+        g->half_block[c][k++] = static_cast<int>(it - cells.begin());
     }
   }
-  // Work split: runs of cells holding about equal numbers of vectors, one per thread. Every
-  // later step is a set operation over the pairs (counts, union, minimum), so the result does not
-  // depend on the split.
-  const int chunks = ChunkCount(m, config.threads);
-  std::vector<int> chunk_cells(chunks + 1, static_cast<int>(cells.size()));
-  chunk_cells[0] = 0;
-  for (int k = 1, c = 0; k < chunks; ++k) {
-    while (c < static_cast<int>(cells.size()) && cells[c].begin < static_cast<int64_t>(m) * k / chunks)
-      ++c;
-    chunk_cells[k] = c;
-  }
-  struct ChunkState {
-    std::vector<std::pair<int, int>> pairs;  // neighbouring (s, t), s ≠ t, sorted positions
-    std::vector<int> count;                  // neighbours found per vector
-    std::vector<int> best;                   // step 3: smallest cluster among core neighbours
-    UnionFind uf{0};
-  };
-  // Kept by the calling thread between calls: the pair buffers run to megabytes, and fresh ones
-  // cost a page fault per 4 KiB on every frame (a third of the run time, measured).
-  static thread_local std::vector<ChunkState> scratch;
-  if (scratch.size() < static_cast<size_t>(chunks)) scratch.resize(chunks);
-  std::vector<ChunkState>& state = scratch;
-  for (int k = 0; k < chunks; ++k) state[k].pairs.clear();
-  auto run_chunks = [&](auto&& fn) {
-    ParallelChunks(chunks, chunks, [&](int, int b, int e) {
-      for (int k = b; k < e; ++k) fn(k, state[k]);
-    }, 1);
-  };
+}
 
-  // 1. Region queries: the neighbouring pairs and the neighbour counts, hence the core flags.
-  run_chunks([&](int k, ChunkState& st) {
-    for (int c = chunk_cells[k]; c < chunk_cells[k + 1]; ++c) {
-      for (int s = cells[c].begin; s < cells[c].end; ++s) {
+struct ChunkState {
+  std::vector<std::pair<int, int>> pairs;  // neighbouring (s, t), s ≠ t, sorted positions
+  std::vector<int> count;                  // step 1: neighbours found per vector
+  std::vector<int> best;                   // step 3: smallest cluster among core neighbours
+  UnionFind uf{0};                         // step 2
+};
+
+// The work split: runs of cells holding about equal numbers of vectors, one per thread. Every
+// step is a set operation over the pairs (counts, union, minimum), so the result does not depend
+// on the split.
+struct Chunks {
+  Chunks(const SortedGrid& g, int threads) : count(ChunkCount(g.size(), threads)) {
+    const int m = g.size(), n_cells = static_cast<int>(g.cells.size());
+    first_cell.assign(count + 1, n_cells);
+    first_cell[0] = 0;
+    for (int k = 1, c = 0; k < count; ++k) {
+      while (c < n_cells && g.cells[c].begin < static_cast<int64_t>(m) * k / count) ++c;
+      first_cell[k] = c;
+    }
+    // Kept by the calling thread between calls: the pair buffers run to megabytes, and fresh
+    // ones cost a page fault per 4 KiB on every frame (a third of the run time, measured).
+    static thread_local std::vector<ChunkState> scratch;
+    if (scratch.size() < static_cast<size_t>(count)) scratch.resize(count);
+    state = &scratch;
+    for (int k = 0; k < count; ++k) scratch[k].pairs.clear();
+  }
+  // fn(k, state of chunk k) for every chunk, the chunks on threads of their own.
+  template <typename Fn>
+  void Run(Fn&& fn) {
+    ParallelChunks(count, count, [&](int, int b, int e) {
+      for (int k = b; k < e; ++k) fn(k, (*state)[k]);
+    }, 1);
+  }
+  ChunkState& operator[](int k) { return (*state)[k]; }
+
+  int count;
+  std::vector<int> first_cell;  // chunk k: cells [first_cell[k], first_cell[k + 1])
+  std::vector<ChunkState>* state;
+};
+
+// 1. Region queries: the neighbouring pairs and the neighbour counts, hence the core flags
+//    (≥ min_points neighbours, the vector itself included), by sorted position.
+std::vector<char> FindCores(const SortedGrid& g, const Thresholds& th, int min_points,
+                            Chunks& chunks) {
+  const int m = g.size();
+  chunks.Run([&](int k, ChunkState& st) {
+    for (int c = chunks.first_cell[k]; c < chunks.first_cell[k + 1]; ++c) {
+      for (int s = g.cells[c].begin; s < g.cells[c].end; ++s) {
         // Every candidate is written, the end advanced only past neighbours: no branch.
         auto test_range = [&](int b, int e) {
           size_t end = st.pairs.size();
           st.pairs.resize(end + (e - b));
           for (int t = b; t < e; ++t) {
             st.pairs[end] = {s, t};
-            end += Near(sx[s], sy[s], su[s], sv[s], ss[s], sx[t], sy[t], su[t], sv[t], ss[t], th);
+            end += Near(g.x[s], g.y[s], g.u[s], g.v[s], g.speed[s], g.x[t], g.y[t], g.u[t],
+                        g.v[t], g.speed[t], th);
           }
           st.pairs.resize(end);
         };
-        test_range(s + 1, cells[c].end);
-        for (int o : half_block[c]) {
+        test_range(s + 1, g.cells[c].end);
+        for (int o : g.half_block[c]) {
           if (o < 0) break;
-          test_range(cells[o].begin, cells[o].end);
+          test_range(g.cells[o].begin, g.cells[o].end);
         }
       }
     }
     st.count.assign(m, 0);
     for (const auto& [s, t] : st.pairs) ++st.count[s], ++st.count[t];
   });
-  std::vector<char> core_s(m);
+  std::vector<char> core(m);
   for (int s = 0; s < m; ++s) {
     int count = 1;  // the vector itself
-    for (int k = 0; k < chunks; ++k) count += state[k].count[s];
-    core_s[s] = count >= config.min_points;
+    for (int k = 0; k < chunks.count; ++k) count += chunks[k].count[s];
+    core[s] = count >= min_points;
   }
-  // 2. Core vectors chained by the relation: one union–find per chunk, folded together.
-  run_chunks([&](int, ChunkState& st) {
+  return core;
+}
+
+// 2. Core vectors chained by the relation: one union–find per chunk, folded together. Clusters
+//    are numbered by their smallest core index, the order the sequential algorithm finds them.
+//    @return the cluster count; `label` (by sorted position): the cores' clusters, kNoise else.
+int ChainCores(const SortedGrid& g, const std::vector<char>& core, Chunks& chunks,
+               std::vector<int>* label) {
+  const int m = g.size();
+  chunks.Run([&](int, ChunkState& st) {
     st.uf.parent.resize(m);
     std::iota(st.uf.parent.begin(), st.uf.parent.end(), 0);
     for (const auto& [s, t] : st.pairs)
-      if (core_s[s] && core_s[t]) st.uf.Join(s, t);
+      if (core[s] && core[t]) st.uf.Join(s, t);
   });
   UnionFind uf(m);
-  for (int k = 0; k < chunks; ++k)
-    for (int s = 0; s < m; ++s) uf.Join(s, state[k].uf.Find(s));
-  // Clusters numbered by their smallest core index: the order the sequential algorithm finds them.
+  for (int k = 0; k < chunks.count; ++k)
+    for (int s = 0; s < m; ++s) uf.Join(s, chunks[k].uf.Find(s));
   std::vector<int> min_index(m, INT_MAX);
   for (int s = 0; s < m; ++s)
-    if (core_s[s]) min_index[uf.Find(s)] = std::min(min_index[uf.Find(s)], orig[s]);
+    if (core[s]) min_index[uf.Find(s)] = std::min(min_index[uf.Find(s)], g.orig[s]);
   std::vector<int> roots;
   for (int s = 0; s < m; ++s)
-    if (core_s[s] && uf.Find(s) == s) roots.push_back(s);
+    if (core[s] && uf.Find(s) == s) roots.push_back(s);
   std::sort(roots.begin(), roots.end(),
             [&](int a, int b) { return min_index[a] < min_index[b]; });
   std::vector<int> cluster_of_root(m, -1);
   for (size_t k = 0; k < roots.size(); ++k) cluster_of_root[roots[k]] = static_cast<int>(k);
-  std::vector<int> label_s(m, kNoise);
+  label->assign(m, kNoise);
   for (int s = 0; s < m; ++s)
-    if (core_s[s]) label_s[s] = cluster_of_root[uf.Find(s)];
-  // 3. Border vectors: the cluster with the smallest number among their core neighbours (the
-  //    first cluster the sequential algorithm expands through them).
-  run_chunks([&](int, ChunkState& st) {
+    if (core[s]) (*label)[s] = cluster_of_root[uf.Find(s)];
+  return static_cast<int>(roots.size());
+}
+
+// 3. Border vectors: the cluster with the smallest number among their core neighbours (the
+//    first cluster the sequential algorithm expands through them).
+void AttachBorders(const std::vector<char>& core, Chunks& chunks, std::vector<int>* label) {
+  const int m = static_cast<int>(core.size());
+  const std::vector<int>& l = *label;
+  chunks.Run([&](int, ChunkState& st) {
     st.best.assign(m, INT_MAX);
     for (const auto& [s, t] : st.pairs) {
-      if (core_s[s] && !core_s[t]) st.best[t] = std::min(st.best[t], label_s[s]);
-      if (core_s[t] && !core_s[s]) st.best[s] = std::min(st.best[s], label_s[t]);
+      if (core[s] && !core[t]) st.best[t] = std::min(st.best[t], l[s]);
+      if (core[t] && !core[s]) st.best[s] = std::min(st.best[s], l[t]);
     }
   });
   for (int s = 0; s < m; ++s) {
-    if (core_s[s]) continue;
+    if (core[s]) continue;
     int best = INT_MAX;
-    for (int k = 0; k < chunks; ++k) best = std::min(best, state[k].best[s]);
-    if (best != INT_MAX) label_s[s] = best;
+    for (int k = 0; k < chunks.count; ++k) best = std::min(best, chunks[k].best[s]);
+    if (best != INT_MAX) (*label)[s] = best;
   }
+}
 
+}  // namespace
+
+DbscanResult Dbscan(const std::vector<FlowVector>& flow, double dt_s, const DbscanConfig& config) {
+  const Features f = ComputeFeatures(flow, dt_s, config);
+  const Thresholds th = MakeThresholds(config);
+  SortedGrid grid = SortIntoGrid(f, config.eps_distance_m);
+  LinkHalfBlocks(&grid);
+  Chunks chunks(grid, config.threads);
+  const std::vector<char> core_s = FindCores(grid, th, config.min_points, chunks);  // step 1
+  std::vector<int> label_s;
+  const int cluster_count = ChainCores(grid, core_s, chunks, &label_s);          // step 2
+  AttachBorders(core_s, chunks, &label_s);                                          // step 3
+  // Back to input order; vectors left out of the grid are static.
+  const int n = static_cast<int>(flow.size());
   std::vector<int> labels(n, kStatic);
   std::vector<char> core(n, 0);
-  for (int s = 0; s < m; ++s) labels[orig[s]] = label_s[s], core[orig[s]] = core_s[s];
-  return Finish(std::move(labels), core, flow, f, static_cast<int>(roots.size()));
+  for (int s = 0; s < grid.size(); ++s)
+    labels[grid.orig[s]] = label_s[s], core[grid.orig[s]] = core_s[s];
+  return Finish(std::move(labels), core, flow, f, cluster_count);
 }
 
 DbscanResult DbscanBruteForce(const std::vector<FlowVector>& flow, double dt_s,

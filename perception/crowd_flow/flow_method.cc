@@ -27,6 +27,133 @@ bool PointAt(const render::SensorFrame& f, const cv::Mat& lab, int u, int v, int
   return true;
 }
 
+// The finite points of the frame's cloud: the ground plane's input (Sec. 3.1).
+pcl::PointCloud<pcl::PointXYZ> FinitePoints(const render::SensorFrame& f) {
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  xyz.reserve(f.cloud->size());
+  for (const auto& p : f.cloud->points)
+    if (std::isfinite(p.z)) xyz.push_back({p.x, p.y, p.z});
+  return xyz;
+}
+
+// A frame pair's flow vectors on the floor: DBSCAN's input and, index for index, the samples
+// the method reports.
+struct FloorVectors {
+  std::vector<FlowVector> vectors;
+  std::vector<FlowSample> samples;
+};
+
+// Alg. 1, Sec. 3.2: the flow at every step_px-th row and column lifted to 3D (start from the
+// previous frame, end from the current, invalid depth filled by L*a*b*), points above the robot,
+// on the floor or out of range dropped, both ends projected on the plane, in world x, y.
+FloorVectors SampleFloorVectors(const render::SensorFrame& previous, const cv::Mat& previous_lab,
+                                const render::SensorFrame& current, const cv::Mat& lab,
+                                const cv::Mat& flow, const Eigen::Vector4d& plane_C,
+                                const CrowdFlowConfig& config) {
+  const Eigen::Vector3d n_C = plane_C.head<3>();
+  const double d_C = plane_C[3];
+  const int step = config.step_px, k = config.lab_fill_radius_px;
+  const int w = current.bgr.cols, h = current.bgr.rows;
+  auto on_floor = [&](const Eigen::Vector3d& p_C, const Eigen::Isometry3d& X_WC,
+                      Eigen::Vector2d* xy) {
+    const double height = n_C.dot(p_C) + d_C;
+    if (height > config.robot_height_m || height < config.min_height_m) return false;
+    if (p_C.z() > config.max_range_m) return false;
+    const Eigen::Vector3d on_plane = p_C - height * n_C;
+    *xy = (X_WC * on_plane).head<2>();
+    return true;
+  };
+  FloorVectors out;
+  for (int v = step / 2; v < h; v += step) {
+    const cv::Vec2f* f = flow.ptr<cv::Vec2f>(v);
+    for (int u = step / 2; u < w; u += step) {
+      const float qu = u + f[u][0], qv = v + f[u][1];
+      const int qi = static_cast<int>(std::lround(qu)), qj = static_cast<int>(std::lround(qv));
+      if (qi < 0 || qj < 0 || qi >= w || qj >= h) continue;
+      Eigen::Vector3d p_C, q_C;
+      if (!PointAt(previous, previous_lab, u, v, k, &p_C)) continue;
+      if (!PointAt(current, lab, qi, qj, k, &q_C)) continue;
+      Eigen::Vector2d p_W, q_W;
+      if (!on_floor(p_C, previous.X_WC, &p_W) || !on_floor(q_C, current.X_WC, &q_W)) continue;
+      out.vectors.push_back({p_W, q_W});
+      FlowSample s;
+      s.start_px = {static_cast<float>(u), static_cast<float>(v)};
+      s.end_px = {qu, qv};
+      s.start_W = p_W;
+      s.end_W = q_W;
+      out.samples.push_back(s);
+    }
+  }
+  return out;
+}
+
+// Where the sensor stands on the floor and where it looks: the viewpoint of Alg. 2.
+struct Viewpoint {
+  Eigen::Vector2d sensor_W;
+  double yaw_rad;
+};
+
+// One group's floor regions and people: the occlusion polygon (Alg. 2, Ch. 4), lethal in
+// `costmap`; the group personal space (Ch. 5), a cost layer in `personal`; one detection per
+// individual, with the group's velocity.
+void DescribeGroup(int g, const FlowCluster& c, const std::vector<Eigen::Vector2d>& points,
+                   const Viewpoint& view, const CrowdFlowConfig& config, Costmap* costmap,
+                   Costmap* personal, perception::PerceptionOutput* out, CrowdFlowOutput* own) {
+  GroupRegion region;
+  region.group = g;
+  if (auto poly = BuildOcclusionPolygon(points, view.sensor_W, view.yaw_rad, config.polygon)) {
+    region.polygon_W = poly->polygon_m;
+    costmap->FillPolygon(poly->polygon_m, Costmap::kLethal);  // Alg. 2: lethal cells
+  }
+  const GroupPersonalSpace space =
+      BuildGroupPersonalSpaceFromPoints(points, c.velocity_mps, config.personal_space);
+  RasterizePersonalSpace(space, config.personal_space, personal);  // Ch. 5: a cost layer
+  region.levels = space.levels;
+  region.personal_space_W = space.hulls_m;
+  own->regions.push_back(std::move(region));
+  perception::Group group;
+  group.centroid_W = c.centroid_m;
+  group.velocity_W = c.velocity_mps;
+  for (const Eigen::Vector2d& person : space.individuals_m) {
+    perception::Detection det;
+    det.p_W = person;
+    det.v_W = c.velocity_mps;
+    det.points = static_cast<int>(c.members.size());
+    group.members.push_back(static_cast<int>(out->detections.size()));
+    out->detections.push_back(det);
+  }
+  out->groups.push_back(std::move(group));
+}
+
+// Every group of `clusters` described (DescribeGroup), the polygons and personal spaces
+// combined into one costmap costmap_extent_m around the sensor; the groups as the tracker
+// observes them.
+std::vector<GroupObservation> DescribeGroups(const DbscanResult& clusters,
+                                             const std::vector<FlowVector>& vectors,
+                                             const Eigen::Isometry3d& X_WC,
+                                             const CrowdFlowConfig& config,
+                                             perception::PerceptionOutput* out,
+                                             CrowdFlowOutput* own) {
+  const Eigen::Vector3d axis_W = X_WC.linear().col(2);
+  const Viewpoint view{X_WC.translation().head<2>(), std::atan2(axis_W.y(), axis_W.x())};
+  const Eigen::Vector2d ext(config.costmap_extent_m, config.costmap_extent_m);
+  Costmap costmap = Costmap::Covering(view.sensor_W - ext, view.sensor_W + ext,
+                                      config.costmap_resolution_m);
+  Costmap personal = Costmap::Covering(view.sensor_W - ext, view.sensor_W + ext,
+                                       config.costmap_resolution_m);
+  std::vector<GroupObservation> observations;
+  for (size_t g = 0; g < clusters.clusters.size(); ++g) {
+    const FlowCluster& c = clusters.clusters[g];
+    std::vector<Eigen::Vector2d> points;
+    for (int i : c.members) points.push_back(vectors[i].q_m);
+    observations.push_back({c.centroid_m, c.velocity_mps, points});
+    DescribeGroup(static_cast<int>(g), c, points, view, config, &costmap, &personal, out, own);
+  }
+  costmap.MaxWith(personal);
+  own->costmap = std::move(costmap);
+  return observations;
+}
+
 }  // namespace
 
 void CrowdFlowConfig::Validate() const {
@@ -54,34 +181,57 @@ CrowdFlowMethod::CrowdFlowMethod(const CrowdFlowConfig& config)
     dis_ = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
 }
 
+// Process, step by step (seed 000, Alg. 1): ground plane (Sec. 3.1), colour conversions, dense
+// flow, floor vectors (Sec. 3.2), DBSCAN (Sec. 3.3), per group the occlusion polygon (Ch. 4) and
+// personal space (Ch. 5), tracking for splits and merges. The first frame, and frames without a
+// ground plane yet, only keep their images for the next.
 perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame& current,
                                                       const render::SensorFrame* previous) {
   perception::PerceptionOutput out;
   CrowdFlowOutput& own = out.extension.emplace<CrowdFlowOutput>();
   Stopwatch sw;
   // Ground plane (Sec. 3.1): from the current cloud, averaged over the first valid estimates.
-  pcl::PointCloud<pcl::PointXYZ> xyz;
-  xyz.reserve(current.cloud->size());
-  for (const auto& p : current.cloud->points)
-    if (std::isfinite(p.z)) xyz.push_back({p.x, p.y, p.z});
-  const Eigen::Vector3d up_C = ground_plane::UpInCamera(current.X_WC);
-  const std::optional<Eigen::Vector4d> plane = ground_.Update(xyz, up_C);
+  const std::optional<Eigen::Vector4d> plane =
+      ground_.Update(FinitePoints(current), ground_plane::UpInCamera(current.X_WC));
   if (plane) out.ground_C = *plane;
   out.stage_ms["ground"] = sw.Lap();
 
-  cv::Mat grey, lab;
+  cv::Mat grey;
   cv::cvtColor(current.bgr, grey, cv::COLOR_BGR2GRAY);
-  lab = BgrToLab(current.bgr);
+  cv::Mat lab = BgrToLab(current.bgr);
   out.stage_ms["lab"] = sw.Lap();
   const bool have_previous = previous && previous->index == previous_index_ && !previous_grey_.empty();
-  if (!have_previous || !plane) {
-    previous_grey_ = grey;
-    previous_lab_ = lab;
-    previous_index_ = current.index;
-    return out;
-  }
+  if (have_previous && plane) {
+    const cv::Mat flow = DenseFlow(grey);
+    out.stage_ms["flow"] = sw.Lap();
+    FloorVectors sampled =
+        SampleFloorVectors(*previous, previous_lab_, current, lab, flow, *plane, config_);
+    out.counts["flow_vectors"] = static_cast<int>(sampled.vectors.size());
+    out.stage_ms["vectors"] = sw.Lap();
 
-  // Dense flow between the previous and the current image.
+    // Groups of coherent motion (Sec. 3.3).
+    const double dt_s = std::max(1e-3, current.t_s - previous->t_s);
+    const DbscanResult clusters = Dbscan(sampled.vectors, dt_s, config_.dbscan);
+    out.counts["groups"] = static_cast<int>(clusters.clusters.size());
+    out.stage_ms["dbscan"] = sw.Lap();
+
+    const std::vector<GroupObservation> observations =
+        DescribeGroups(clusters, sampled.vectors, current.X_WC, config_, &out, &own);
+    out.stage_ms["regions"] = sw.Lap();
+
+    ReportChanges(tracker_.Update(current.t_s, observations), current.t_s, &out);
+    for (size_t i = 0; i < sampled.samples.size(); ++i)
+      sampled.samples[i].group = clusters.labels[i];
+    own.flow = std::move(sampled.samples);
+    out.stage_ms["track"] = sw.Lap();
+  }
+  previous_grey_ = grey;
+  previous_lab_ = lab;
+  previous_index_ = current.index;
+  return out;
+}
+
+cv::Mat CrowdFlowMethod::DenseFlow(const cv::Mat& grey) {
   cv::Mat flow;
   if (config_.flow == FlowAlgorithm::kDis) {
     dis_->calc(previous_grey_, grey, flow);
@@ -90,99 +240,12 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
     // polynomial neighbourhood 5 with σ 1.2.
     cv::calcOpticalFlowFarneback(previous_grey_, grey, flow, 0.5, 3, 15, 3, 5, 1.2, 0);
   }
-  out.stage_ms["flow"] = sw.Lap();
+  return flow;
+}
 
-  // Sampled vectors lifted to 3D, cut by height, projected on the plane, in world x, y.
-  const Eigen::Vector3d n_C = plane->head<3>();
-  const double d_C = (*plane)[3];
-  const int step = config_.step_px, k = config_.lab_fill_radius_px;
-  const int w = current.bgr.cols, h = current.bgr.rows;
-  std::vector<FlowVector> vectors;
-  std::vector<FlowSample> samples;
-  auto on_floor = [&](const Eigen::Vector3d& p_C, const Eigen::Isometry3d& X_WC,
-                      Eigen::Vector2d* xy) {
-    const double height = n_C.dot(p_C) + d_C;
-    if (height > config_.robot_height_m || height < config_.min_height_m) return false;
-    if (p_C.z() > config_.max_range_m) return false;
-    const Eigen::Vector3d on_plane = p_C - height * n_C;
-    *xy = (X_WC * on_plane).head<2>();
-    return true;
-  };
-  for (int v = step / 2; v < h; v += step) {
-    const cv::Vec2f* f = flow.ptr<cv::Vec2f>(v);
-    for (int u = step / 2; u < w; u += step) {
-      const float qu = u + f[u][0], qv = v + f[u][1];
-      const int qi = static_cast<int>(std::lround(qu)), qj = static_cast<int>(std::lround(qv));
-      if (qi < 0 || qj < 0 || qi >= w || qj >= h) continue;
-      Eigen::Vector3d p_C, q_C;
-      if (!PointAt(*previous, previous_lab_, u, v, k, &p_C)) continue;
-      if (!PointAt(current, lab, qi, qj, k, &q_C)) continue;
-      Eigen::Vector2d p_W, q_W;
-      if (!on_floor(p_C, previous->X_WC, &p_W) || !on_floor(q_C, current.X_WC, &q_W)) continue;
-      vectors.push_back({p_W, q_W});
-      FlowSample s;
-      s.start_px = {static_cast<float>(u), static_cast<float>(v)};
-      s.end_px = {qu, qv};
-      s.start_W = p_W;
-      s.end_W = q_W;
-      samples.push_back(s);
-    }
-  }
-  out.counts["flow_vectors"] = static_cast<int>(vectors.size());
-  out.stage_ms["vectors"] = sw.Lap();
-
-  // Groups of coherent motion (Sec. 3.3).
-  const double dt_s = std::max(1e-3, current.t_s - previous->t_s);
-  const DbscanResult clusters = Dbscan(vectors, dt_s, config_.dbscan);
-  out.counts["groups"] = static_cast<int>(clusters.clusters.size());
-  out.stage_ms["dbscan"] = sw.Lap();
-
-  const Eigen::Vector3d axis_W = current.X_WC.linear().col(2);
-  const double yaw = std::atan2(axis_W.y(), axis_W.x());
-  const Eigen::Vector2d sensor_W = current.X_WC.translation().head<2>();
-  std::vector<GroupObservation> observations;
-  const double ext = config_.costmap_extent_m;
-  Costmap costmap = Costmap::Covering(sensor_W - Eigen::Vector2d(ext, ext),
-                                      sensor_W + Eigen::Vector2d(ext, ext), config_.costmap_resolution_m);
-  Costmap personal = Costmap::Covering(sensor_W - Eigen::Vector2d(ext, ext),
-                                       sensor_W + Eigen::Vector2d(ext, ext), config_.costmap_resolution_m);
-  for (size_t g = 0; g < clusters.clusters.size(); ++g) {
-    const FlowCluster& c = clusters.clusters[g];
-    std::vector<Eigen::Vector2d> points;
-    for (int i : c.members) points.push_back(vectors[i].q_m);
-    observations.push_back({c.centroid_m, c.velocity_mps, points});
-    GroupRegion region;
-    region.group = static_cast<int>(g);
-    if (auto poly = BuildOcclusionPolygon(points, sensor_W, yaw, config_.polygon)) {
-      region.polygon_W = poly->polygon_m;
-      costmap.FillPolygon(poly->polygon_m, Costmap::kLethal);  // Alg. 2: lethal cells
-    }
-    const GroupPersonalSpace space =
-        BuildGroupPersonalSpaceFromPoints(points, c.velocity_mps, config_.personal_space);
-    RasterizePersonalSpace(space, config_.personal_space, &personal);  // Ch. 5: a cost layer
-    region.levels = space.levels;
-    region.personal_space_W = space.hulls_m;
-    own.regions.push_back(std::move(region));
-    perception::Group group;
-    group.centroid_W = c.centroid_m;
-    group.velocity_W = c.velocity_mps;
-    for (const Eigen::Vector2d& person : space.individuals_m) {
-      perception::Detection det;
-      det.p_W = person;
-      det.v_W = c.velocity_mps;
-      det.points = static_cast<int>(c.members.size());
-      group.members.push_back(static_cast<int>(out.detections.size()));
-      out.detections.push_back(det);
-    }
-    out.groups.push_back(std::move(group));
-  }
-  costmap.MaxWith(personal);
-  own.costmap = std::move(costmap);
-  out.stage_ms["regions"] = sw.Lap();
-
-  // Splits and merges across frames.
-  const GroupTrackerUpdate tracked = tracker_.Update(current.t_s, observations);
-  for (size_t g = 0; g < out.groups.size(); ++g) out.groups[g].id = tracked.ids[g];
+void CrowdFlowMethod::ReportChanges(const GroupTrackerUpdate& tracked, double t_s,
+                                    perception::PerceptionOutput* out) {
+  for (size_t g = 0; g < out->groups.size(); ++g) out->groups[g].id = tracked.ids[g];
   for (const GroupEvent& e : tracked.events)
     if (std::optional<perception::GroupChange> change = AsGroupChange(e))
       pending_changes_.push_back(std::move(*change));
@@ -194,21 +257,13 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
     const bool all_alive = std::all_of(e.to_ids.begin(), e.to_ids.end(),
                                        [&](int id) { return alive.count(id) > 0; });
     if (!all_alive) continue;
-    if (current.t_s - e.t_s + 1e-9 < config_.change_persistence_s) {
+    if (t_s - e.t_s + 1e-9 < config_.change_persistence_s) {
       still_pending.push_back(e);
       continue;
     }
-    out.group_changes.push_back(e);
+    out->group_changes.push_back(e);
   }
   pending_changes_ = std::move(still_pending);
-  for (size_t i = 0; i < samples.size(); ++i) samples[i].group = clusters.labels[i];
-  own.flow = std::move(samples);
-  out.stage_ms["track"] = sw.Lap();
-
-  previous_grey_ = grey;
-  previous_lab_ = lab;
-  previous_index_ = current.index;
-  return out;
 }
 
 }  // namespace crowdbench::perception::crowd_flow

@@ -68,6 +68,13 @@ class CrowdFlowMethod : public perception::Method {
                                        const render::SensorFrame* previous) override;
 
  private:
+  /// Dense flow from the previous grey image to `grey`: DIS or Farnebäck (Alg. 1).
+  cv::Mat DenseFlow(const cv::Mat& grey);
+  /// The tracker's ids onto out->groups; its splits and merges held back until the groups they
+  /// made have lasted change_persistence_s, then reported in out->group_changes.
+  void ReportChanges(const GroupTrackerUpdate& tracked, double t_s,
+                     perception::PerceptionOutput* out);
+
   CrowdFlowConfig config_;
   GroundPlaneAverager ground_;
   GroupTracker tracker_;
