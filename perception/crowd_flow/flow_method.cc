@@ -236,24 +236,25 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
   if (have_previous && plane) {
     const cv::Mat flow = DenseFlow(grey);
     out.stage_ms["flow"] = sw.Lap();
-    FloorVectors floor =
+    FloorVectors sampled =
         SampleFloorVectors(*previous, previous_lab_, current, lab, flow, *plane, config_);
-    out.counts["flow_vectors"] = static_cast<int>(floor.vectors.size());
+    out.counts["flow_vectors"] = static_cast<int>(sampled.vectors.size());
     out.stage_ms["vectors"] = sw.Lap();
 
     // Groups of coherent motion (Sec. 3.3).
     const double dt_s = std::max(1e-3, current.t_s - previous->t_s);
-    const DbscanResult clusters = Dbscan(floor.vectors, dt_s, config_.dbscan);
+    const DbscanResult clusters = Dbscan(sampled.vectors, dt_s, config_.dbscan);
     out.counts["groups"] = static_cast<int>(clusters.clusters.size());
     out.stage_ms["dbscan"] = sw.Lap();
 
     const std::vector<GroupObservation> observations =
-        DescribeGroups(clusters, floor.vectors, current.X_WC, config_, &out, &own);
+        DescribeGroups(clusters, sampled.vectors, current.X_WC, config_, &out, &own);
     out.stage_ms["regions"] = sw.Lap();
 
     ReportChanges(tracker_.Update(current.t_s, observations), current.t_s, &out);
-    for (size_t i = 0; i < floor.samples.size(); ++i) floor.samples[i].group = clusters.labels[i];
-    own.flow = std::move(floor.samples);
+    for (size_t i = 0; i < sampled.samples.size(); ++i)
+      sampled.samples[i].group = clusters.labels[i];
+    own.flow = std::move(sampled.samples);
     out.stage_ms["track"] = sw.Lap();
   }
   previous_grey_ = grey;
