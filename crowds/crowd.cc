@@ -228,6 +228,7 @@ struct Crowd::Impl {
   std::unique_ptr<ScriptedPaths> scripted;
   std::vector<int> scripted_agent;  // scripted index → agent index
   std::map<int, std::vector<int>> groups;  // group id → agent indices
+  std::map<int, int> index_of_id;  // spec id → agent index
   std::vector<size_t> event_order;
   size_t next_event = 0;
   std::vector<Flow> flows;
@@ -260,95 +261,143 @@ void ForEachDisc(const std::vector<FootprintDisc>& discs, const Eigen::Vector2d&
 
 }  // namespace
 
+// ---------------------------------------------------------------------------------------------
+// Construction, step by step. A check about one entry of the inputs throws ConfigError with the
+// entry's key path relative to them, by index into the vectors given: "substep_s",
+// "agents[i].path_m" (i into the specs), "groups[i].agents[j]" (i into CrowdConfig::groups, not
+// the group id), "events[k]", "flows[i].rate_pps", "density[i].flows[j]", … The message says what
+// is wrong without the path.
+
 Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
     : specs_(std::move(specs)), impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.config = std::move(config);
-  const CrowdConfig& c = m.config;
-  const SocialForceParams& sf = c.social_force;
-  CB_CHECK(c.substep_s > 0.0 && c.substep_s <= 0.1, "crowd substep_s must lie in (0, 0.1]");
-  m.next_arrival_id = c.first_arrival_id;
-  m.next_flow_group_id = c.first_flow_group_id;
+  CheckTimeSteps();
+  m.next_arrival_id = m.config.first_arrival_id;
+  m.next_flow_group_id = m.config.first_flow_group_id;
+  SetUpAgents(seed);
+  SetUpGroups();
+  ScheduleEvents();
+  SetUpFlows(seed);
+  SetUpDensityControl();
+  m.search_radius_m = NeighbourSearchRadius_m();
+  PrefillDensityRegions(seed);
+  SettleStartingStates();
+  WarmUp();
+}
 
-  std::map<int, int> index_of_id;
+void Crowd::CheckTimeSteps() const {
+  const CrowdConfig& c = impl_->config;
+  CB_CHECK_KEY(c.substep_s > 0.0 && c.substep_s <= 0.1, "substep_s", "must lie in (0, 0.1]");
+  CB_CHECK_KEY(c.warmup_s >= 0.0 && c.warmup_s <= 600.0, "warmup_s", "must lie in [0, 600]");
+}
+
+namespace {
+
+// The scripted agents' exact paths. A spec that ScriptedPaths refuses is named by its index
+// among all specs (`scripted_agent`: scripted index → spec index); its message is kept.
+std::unique_ptr<ScriptedPaths> MakeScriptedPaths(const std::vector<AgentSpec>& scripted_specs,
+                                                 const std::vector<int>& scripted_agent) {
+  try {
+    return std::make_unique<ScriptedPaths>(scripted_specs);
+  } catch (const Error&) {
+    for (size_t k = 0; k < scripted_specs.size(); ++k) {
+      try {
+        ScriptedPaths alone({scripted_specs[k]});
+      } catch (const Error& e) {
+        throw ConfigError("agents[" + std::to_string(scripted_agent[k]) + "]", e.what());
+      }
+    }
+    throw;
+  }
+}
+
+}  // namespace
+
+void Crowd::SetUpAgents(uint64_t seed) {
+  Impl& m = *impl_;
   std::vector<AgentSpec> scripted_specs;
   m.agents.resize(specs_.size());
   states_.resize(specs_.size());
   const uint64_t fluct_seed = StreamSeed(seed, "crowd.fluctuation");
-  for (size_t i = 0; i < specs_.size(); ++i) {
-    const AgentSpec& s = specs_[i];
-    Impl::Agent& a = m.agents[i];
-    AgentState& st = states_[i];
-    index_of_id[s.id] = static_cast<int>(i);
-    a.profile = &Profile(s.kind);
-    a.discs = Footprint(s.kind, s.height_m);
-    a.bound_r = FootprintBoundRadius(s.kind, s.height_m);
-    m.max_bound_r = std::max(m.max_bound_r, a.bound_r);
-    a.rng = Rng(fluct_seed ^ Mix64(static_cast<uint64_t>(s.id) + 1));
-    st.id = s.id;
-    st.kind = s.kind;
-    CB_CHECK(!s.path_m.empty(), "agent " << s.id << ": path_m needs at least one point");
-    st.p_W = s.path_m[0];
-    if (s.path_m.size() > 1) {
-      const Eigen::Vector2d d = s.path_m[1] - s.path_m[0];
-      st.heading_rad = std::atan2(d.y(), d.x());
-    }
-    switch (s.motion) {
-      case Motion::kScripted:
-        CB_CHECK(s.end != PathEnd::kLeave, "agent " << s.id << ": end: leave needs motion: social_force");
-        a.scripted = static_cast<int>(scripted_specs.size());
-        scripted_specs.push_back(s);
-        m.scripted_agent.push_back(static_cast<int>(i));
-        break;
-      case Motion::kSocialForce:
-        a.social = true;
-        a.v0_own = a.v0 = s.speed_mps;
-        a.route = s.path_m;
-        a.waypoint = s.path_m.size() > 1 ? 1 : 0;
-        a.end = s.end;
-        a.standing = !a.profile->walks || s.path_m.size() == 1 || s.speed_mps <= 0.0;
-        a.anchor = s.path_m[0];
-        if (s.start_time_s > 0.0) a.stop_until = s.start_time_s;  // waits at its start
-        break;
-      case Motion::kPool:
-        CB_CHECK(s.pool_flow >= 0 && s.pool_flow < static_cast<int>(c.flows.size()),
-                 "pooled body " << s.id << " serves no flow");
-        a.flow = s.pool_flow;
-        st.active = false;
-        break;
-    }
-  }
-  if (!scripted_specs.empty()) m.scripted = std::make_unique<ScriptedPaths>(scripted_specs);
+  for (size_t i = 0; i < specs_.size(); ++i) SetUpAgent(i, fluct_seed, &scripted_specs);
+  if (!scripted_specs.empty()) m.scripted = MakeScriptedPaths(scripted_specs, m.scripted_agent);
+}
 
-  // Groups: members take the first member's route and walk at the slowest member's speed
-  // (Moussaïd et al. 2010: groups walk slower than individuals).
-  for (const GroupSpec& g : c.groups) {
-    CB_CHECK(g.id >= 0 && g.id < c.first_flow_group_id,
-             "group " << g.id << ": ids must lie in [0, " << c.first_flow_group_id << ")");
-    CB_CHECK(!m.groups.count(g.id), "group " << g.id << " is given twice");
-    CB_CHECK(g.agent_ids.size() >= 2, "group " << g.id << " needs at least two agents");
-    std::vector<int> members;
-    for (int id : g.agent_ids) {
-      auto it = index_of_id.find(id);
-      CB_CHECK(it != index_of_id.end(), "group " << g.id << ": no agent has id " << id);
-      // Scripted members keep their exact paths (a formation drawn by hand); the group is then
-      // a label for the ground truth, and the group forces act on the social-force members.
-      CB_CHECK(m.agents[it->second].scripted >= 0 ||
-                   (m.agents[it->second].social && !m.agents[it->second].standing),
-               "group " << g.id << ": agent " << id
-                        << " stands still (a group member walks: give it a path of 2+ points)");
-      CB_CHECK(states_[it->second].group_id < 0,
-               "group " << g.id << ": agent " << id << " is already in group "
-                        << states_[it->second].group_id);
-      states_[it->second].group_id = g.id;
-      members.push_back(it->second);
-    }
+// Spec i's mover (scripted, social force or pooled body), footprint, fluctuation stream and
+// first state.
+void Crowd::SetUpAgent(size_t i, uint64_t fluct_seed, std::vector<AgentSpec>* scripted_specs) {
+  Impl& m = *impl_;
+  const AgentSpec& s = specs_[i];
+  Impl::Agent& a = m.agents[i];
+  AgentState& st = states_[i];
+  m.index_of_id[s.id] = static_cast<int>(i);
+  const int kind = static_cast<int>(s.kind);
+  CB_CHECK_KEY(kind >= 0 && kind < kAgentKindCount, "agents[" << i << "].kind",
+               "unknown agent kind " << kind);
+  a.profile = &Profile(s.kind);
+  a.discs = Footprint(s.kind, s.height_m);
+  a.bound_r = FootprintBoundRadius(s.kind, s.height_m);
+  m.max_bound_r = std::max(m.max_bound_r, a.bound_r);
+  a.rng = Rng(fluct_seed ^ Mix64(static_cast<uint64_t>(s.id) + 1));
+  st.id = s.id;
+  st.kind = s.kind;
+  CB_CHECK_KEY(!s.path_m.empty(), "agents[" << i << "].path_m",
+               "agent " << s.id << ": path_m needs at least one point");
+  st.p_W = s.path_m[0];
+  if (s.path_m.size() > 1) {
+    const Eigen::Vector2d d = s.path_m[1] - s.path_m[0];
+    st.heading_rad = std::atan2(d.y(), d.x());
+  }
+  switch (s.motion) {
+    case Motion::kScripted:
+      CB_CHECK_KEY(s.end != PathEnd::kLeave, "agents[" << i << "].end",
+                   "agent " << s.id << ": end: leave needs motion: social_force");
+      a.scripted = static_cast<int>(scripted_specs->size());
+      scripted_specs->push_back(s);
+      m.scripted_agent.push_back(static_cast<int>(i));
+      break;
+    case Motion::kSocialForce:
+      a.social = true;
+      a.v0_own = a.v0 = s.speed_mps;
+      a.route = s.path_m;
+      a.waypoint = s.path_m.size() > 1 ? 1 : 0;
+      a.end = s.end;
+      a.standing = !a.profile->walks || s.path_m.size() == 1 || s.speed_mps <= 0.0;
+      a.anchor = s.path_m[0];
+      if (s.start_time_s > 0.0) a.stop_until = s.start_time_s;  // waits at its start
+      break;
+    case Motion::kPool:
+      CB_CHECK_KEY(s.pool_flow >= 0 && s.pool_flow < static_cast<int>(m.config.flows.size()),
+                   "agents[" << i << "].pool_flow", "pooled body " << s.id << " serves no flow");
+      a.flow = s.pool_flow;
+      st.active = false;
+      break;
+  }
+}
+
+// Groups: members take the first member's route and walk at the slowest member's speed
+// (Moussaïd et al. 2010: groups walk slower than individuals). Scripted members keep their exact
+// paths (a formation drawn by hand); the group is then a label for the ground truth.
+void Crowd::SetUpGroups() {
+  Impl& m = *impl_;
+  const CrowdConfig& c = m.config;
+  for (size_t gi = 0; gi < c.groups.size(); ++gi) {
+    const GroupSpec& g = c.groups[gi];
+    CB_CHECK_KEY(g.id >= 0 && g.id < c.first_flow_group_id, "groups[" << gi << "].id",
+                 "group " << g.id << ": ids must lie in [0, " << c.first_flow_group_id << ")");
+    CB_CHECK_KEY(!m.groups.count(g.id), "groups[" << gi << "].id",
+                 "group " << g.id << " is given twice");
+    CB_CHECK_KEY(g.agent_ids.size() >= 2, "groups[" << gi << "].agents",
+                 "group " << g.id << " needs at least two agents");
+    const std::vector<int> members = EnrolGroupMembers(gi);
     m.groups[g.id] = members;
     bool any_scripted = false;
     for (int i : members) any_scripted = any_scripted || m.agents[i].scripted >= 0;
     if (any_scripted) {
       for (int i : members)
-        CB_CHECK(m.agents[i].scripted >= 0, "group " << g.id << ": mixes scripted and social_force agents");
+        CB_CHECK_KEY(m.agents[i].scripted >= 0, "groups[" << gi << "].agents",
+                     "group " << g.id << ": mixes scripted and social_force agents");
       continue;
     }
     const Impl::Agent& lead = m.agents[members[0]];
@@ -362,116 +411,193 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
       a.v0 = v0;
     }
   }
+}
 
-  // Events in time order (stable: file order breaks ties); checked against the membership
-  // they will meet.
+std::vector<int> Crowd::EnrolGroupMembers(size_t gi) {
+  Impl& m = *impl_;
+  const GroupSpec& g = m.config.groups[gi];
+  std::vector<int> members;
+  for (size_t j = 0; j < g.agent_ids.size(); ++j) {
+    const int id = g.agent_ids[j];
+    auto it = m.index_of_id.find(id);
+    CB_CHECK_KEY(it != m.index_of_id.end(), "groups[" << gi << "].agents[" << j << "]",
+                 "group " << g.id << ": no agent has id " << id);
+    const Impl::Agent& a = m.agents[it->second];
+    CB_CHECK_KEY(a.scripted >= 0 || (a.social && !a.standing),
+                 "groups[" << gi << "].agents[" << j << "]",
+                 "group " << g.id << ": agent " << id
+                          << " stands still (a group member walks: give it a path of 2+ points)");
+    CB_CHECK_KEY(states_[it->second].group_id < 0, "groups[" << gi << "].agents[" << j << "]",
+                 "group " << g.id << ": agent " << id << " is already in group "
+                          << states_[it->second].group_id);
+    states_[it->second].group_id = g.id;
+    members.push_back(it->second);
+  }
+  return members;
+}
+
+namespace {
+
+// The group membership (group id → member agent ids) that the events meet, replayed in time
+// order, so that an event naming a group that no longer exists is refused when the crowd is
+// built. Every refusal is a ConfigError about "events[k]", k the event's index in the config.
+class MembershipReplay {
+ public:
+  struct Agent {
+    bool social = false;  // moved by the social force model
+    bool walks = false;   // of a kind that walks
+  };
+  MembershipReplay(const std::vector<GroupSpec>& groups, std::map<int, Agent> agents_by_id)
+      : agents_(std::move(agents_by_id)) {
+    for (const GroupSpec& g : groups) groups_[g.id] = g.agent_ids;
+    next_group_ = groups_.empty() ? 0 : groups_.rbegin()->first + 1;
+  }
+
+  void Apply(size_t k, const CrowdEvent& e) {
+    switch (e.type) {
+      case CrowdEvent::Type::kSplit: Split(k, e); break;
+      case CrowdEvent::Type::kMerge: Merge(k, e); break;
+      case CrowdEvent::Type::kJoin: Join(k, e); break;
+      case CrowdEvent::Type::kStop:
+        CB_CHECK_KEY(e.agent_ids.size() == 1, "events[" << k << "]", "stop takes one agent");
+        CheckSocial(k, e.agent_ids[0]);
+        break;
+    }
+  }
+
+ private:
+  void CheckSocial(size_t k, int id) const {
+    auto it = agents_.find(id);
+    CB_CHECK_KEY(it != agents_.end() && it->second.social, "events[" << k << "]",
+                 "agent " << id << " is not a social_force agent");
+  }
+  void CheckGroup(size_t k, const CrowdEvent& e, int g) const {
+    CB_CHECK_KEY(groups_.count(g), "events[" << k << "]",
+                 "group " << g << " does not exist at " << e.time_s << " s");
+  }
+  void Split(size_t k, const CrowdEvent& e) {
+    CheckGroup(k, e, e.group);
+    auto& members = groups_[e.group];
+    for (int id : e.agent_ids) {
+      CB_CHECK_KEY(std::count(members.begin(), members.end(), id), "events[" << k << "]",
+                   "agent " << id << " is not in group " << e.group << " at " << e.time_s << " s");
+    }
+    CB_CHECK_KEY(!e.agent_ids.empty() && e.agent_ids.size() < members.size(), "events[" << k << "]",
+                 "a split must leave someone in group " << e.group);
+    const int into = e.other_group >= 0 ? e.other_group : next_group_;
+    CB_CHECK_KEY(!groups_.count(into), "events[" << k << "]",
+                 "group " << into << " exists already");
+    for (int id : e.agent_ids) members.erase(std::find(members.begin(), members.end(), id));
+    groups_[into] = e.agent_ids;
+    next_group_ = std::max(next_group_, into + 1);
+  }
+  void Merge(size_t k, const CrowdEvent& e) {
+    CheckGroup(k, e, e.group);
+    CheckGroup(k, e, e.other_group);
+    CB_CHECK_KEY(e.group != e.other_group, "events[" << k << "]",
+                 "a group cannot merge with itself");
+    for (int id : groups_[e.other_group]) groups_[e.group].push_back(id);
+    groups_.erase(e.other_group);
+  }
+  void Join(size_t k, const CrowdEvent& e) {
+    CB_CHECK_KEY(e.agent_ids.size() == 1, "events[" << k << "]", "join takes one agent");
+    const int id = e.agent_ids[0];
+    CheckSocial(k, id);
+    CB_CHECK_KEY(agents_.at(id).walks, "events[" << k << "]",
+                 "agent " << id << " is of kind standing and cannot walk off with a group");
+    CheckGroup(k, e, e.group);
+    for (auto& [g, members] : groups_)
+      members.erase(std::remove(members.begin(), members.end(), id), members.end());
+    groups_[e.group].push_back(id);
+  }
+
+  std::map<int, std::vector<int>> groups_;
+  std::map<int, Agent> agents_;
+  int next_group_ = 0;
+};
+
+}  // namespace
+
+// Events in time order (stable: file order breaks ties), checked against the membership they
+// will meet.
+void Crowd::ScheduleEvents() {
+  Impl& m = *impl_;
+  const CrowdConfig& c = m.config;
   m.event_order.resize(c.events.size());
   std::iota(m.event_order.begin(), m.event_order.end(), 0);
   std::stable_sort(m.event_order.begin(), m.event_order.end(),
                    [&](size_t a, size_t b) { return c.events[a].time_s < c.events[b].time_s; });
-  {
-    std::map<int, std::vector<int>> groups;  // id → member ids
-    for (const GroupSpec& g : c.groups) groups[g.id] = g.agent_ids;
-    int next_group = groups.empty() ? 0 : groups.rbegin()->first + 1;
-    for (size_t k : m.event_order) {
-      const CrowdEvent& e = c.events[k];
-      auto agent_known = [&](int id) {
-        auto it = index_of_id.find(id);
-        CB_CHECK(it != index_of_id.end() && m.agents[it->second].social,
-                 "events[" << k << "]: agent " << id << " is not a social_force agent");
-      };
-      auto group_known = [&](int g) {
-        CB_CHECK(groups.count(g), "events[" << k << "]: group " << g << " does not exist at "
-                                            << e.time_s << " s");
-      };
-      switch (e.type) {
-        case CrowdEvent::Type::kSplit: {
-          group_known(e.group);
-          auto& members = groups[e.group];
-          for (int id : e.agent_ids) {
-            CB_CHECK(std::count(members.begin(), members.end(), id),
-                     "events[" << k << "]: agent " << id << " is not in group " << e.group
-                               << " at " << e.time_s << " s");
-          }
-          CB_CHECK(!e.agent_ids.empty() && e.agent_ids.size() < members.size(),
-                   "events[" << k << "]: a split must leave someone in group " << e.group);
-          const int into = e.other_group >= 0 ? e.other_group : next_group;
-          CB_CHECK(!groups.count(into), "events[" << k << "]: group " << into << " exists already");
-          for (int id : e.agent_ids) members.erase(std::find(members.begin(), members.end(), id));
-          groups[into] = e.agent_ids;
-          next_group = std::max(next_group, into + 1);
-          break;
-        }
-        case CrowdEvent::Type::kMerge:
-          group_known(e.group);
-          group_known(e.other_group);
-          CB_CHECK(e.group != e.other_group, "events[" << k << "]: a group cannot merge with itself");
-          for (int id : groups[e.other_group]) groups[e.group].push_back(id);
-          groups.erase(e.other_group);
-          break;
-        case CrowdEvent::Type::kJoin: {
-          CB_CHECK(e.agent_ids.size() == 1, "events[" << k << "]: join takes one agent");
-          agent_known(e.agent_ids[0]);
-          CB_CHECK(Profile(specs_[index_of_id[e.agent_ids[0]]].kind).walks,
-                   "events[" << k << "]: agent " << e.agent_ids[0]
-                             << " is of kind standing and cannot walk off with a group");
-          group_known(e.group);
-          for (auto& [id, members] : groups)
-            members.erase(std::remove(members.begin(), members.end(), e.agent_ids[0]),
-                          members.end());
-          groups[e.group].push_back(e.agent_ids[0]);
-          break;
-        }
-        case CrowdEvent::Type::kStop:
-          CB_CHECK(e.agent_ids.size() == 1, "events[" << k << "]: stop takes one agent");
-          agent_known(e.agent_ids[0]);
-          break;
-      }
-    }
-  }
+  std::map<int, MembershipReplay::Agent> agents_by_id;
+  for (const auto& [id, i] : m.index_of_id)
+    agents_by_id[id] = {m.agents[i].social, Profile(specs_[i].kind).walks};
+  MembershipReplay replay(c.groups, std::move(agents_by_id));
+  for (size_t k : m.event_order) replay.Apply(k, c.events[k]);
+}
 
-  // Flows: their pooled bodies, arrival streams and density controllers.
+// Flows: their random streams, first arrivals and pools of bodies.
+void Crowd::SetUpFlows(uint64_t seed) {
+  Impl& m = *impl_;
+  const CrowdConfig& c = m.config;
   m.flows.resize(c.flows.size());
   for (size_t f = 0; f < c.flows.size(); ++f) {
     const FlowSpec& fs = c.flows[f];
-    CB_CHECK(fs.source.polygon_m.size() >= 3 && fs.sink.polygon_m.size() >= 3,
-             "flow " << fs.name << ": source and sink need 3+ vertices");
-    CB_CHECK(fs.rate_pps >= 0.0, "flow " << fs.name << ": rate_pps must be >= 0");
+    CB_CHECK_KEY(fs.source.polygon_m.size() >= 3, "flows[" << f << "].source",
+                 "flow " << fs.name << ": source and sink need 3+ vertices");
+    CB_CHECK_KEY(fs.sink.polygon_m.size() >= 3, "flows[" << f << "].sink",
+                 "flow " << fs.name << ": source and sink need 3+ vertices");
+    CB_CHECK_KEY(fs.rate_pps >= 0.0, "flows[" << f << "].rate_pps",
+                 "flow " << fs.name << ": rate_pps must be >= 0");
     m.flows[f].rng = Rng(StreamSeed(seed, "crowd.flow." + fs.name));
     m.flows[f].next_arrival_s = fs.start_s > 0.0 ? fs.start_s : -c.warmup_s;
   }
   for (int i = static_cast<int>(specs_.size()) - 1; i >= 0; --i)
     if (m.agents[i].flow >= 0) m.flows[m.agents[i].flow].free[specs_[i].kind].push_back(i);
-  CB_CHECK(c.density.size() <= 32, "at most 32 density regions");
+}
+
+// Density regions: the flows each one feeds, and its controller's starting state.
+void Crowd::SetUpDensityControl() {
+  Impl& m = *impl_;
+  const CrowdConfig& c = m.config;
+  CB_CHECK_KEY(c.density.size() <= 32, "density", "at most 32 density regions");
+  for (size_t d = 0; d < c.density.size(); ++d) {
+    const DensityControl& dc = c.density[d];
+    CB_CHECK_KEY(dc.region.polygon_m.size() >= 3 && dc.region.Area_m2() > 0.0,
+                 "density[" << d << "].region",
+                 "density region " << dc.region.name << " has no area");
+    CB_CHECK_KEY(!dc.flows.empty(), "density[" << d << "].flows",
+                 "density region " << dc.region.name << " names no flows");
+    for (size_t j = 0; j < dc.flows.size(); ++j) {
+      const std::string& name = dc.flows[j];
+      auto it = std::find_if(c.flows.begin(), c.flows.end(),
+                             [&](const FlowSpec& f) { return f.name == name; });
+      CB_CHECK_KEY(it != c.flows.end(), "density[" << d << "].flows[" << j << "]",
+                   "density region " << dc.region.name << ": no flow " << name);
+      m.flows[it - c.flows.begin()].controlled = true;
+    }
+  }
   m.control.resize(c.density.size());
   for (size_t d = 0; d < c.density.size(); ++d) {
     m.control[d].start_s = -c.warmup_s;
     // The running mean starts at the target (the region is prefilled to it, or will be).
     m.control[d].mean_count = c.density[d].TargetAt(-c.warmup_s) * c.density[d].region.Area_m2();
   }
-  for (const DensityControl& d : c.density) {
-    CB_CHECK(d.region.polygon_m.size() >= 3 && d.region.Area_m2() > 0.0,
-             "density region " << d.region.name << " has no area");
-    CB_CHECK(!d.flows.empty(), "density region " << d.region.name << " names no flows");
-    for (const std::string& name : d.flows) {
-      auto it = std::find_if(c.flows.begin(), c.flows.end(),
-                             [&](const FlowSpec& f) { return f.name == name; });
-      CB_CHECK(it != c.flows.end(), "density region " << d.region.name << ": no flow " << name);
-      m.flows[it - c.flows.begin()].controlled = true;
-    }
-  }
+}
 
-  // Neighbour search radius: beyond it the elliptical potential is below potential_cutoff·V⁰.
-  // b ≥ b_cut needs |r| ≥ (|y| + sqrt(4 b_cut² + |y|²)) / 2 with |y| = v_max Δt (HM95 eq. 4).
+// Beyond this the elliptical potential is below potential_cutoff·V⁰: b ≥ b_cut needs
+// |r| ≥ (|y| + sqrt(4 b_cut² + |y|²)) / 2 with |y| = v_max Δt (HM95 eq. 4).
+double Crowd::NeighbourSearchRadius_m() const {
+  const SocialForceParams& sf = impl_->config.social_force;
   double v_max = 0.0;
   for (const AgentSpec& s : specs_)
     v_max = std::max(v_max, std::max(s.speed_mps, Profile(s.kind).speed_max_mps));
   v_max *= sf.max_speed_factor;
   const double b_cut = -sf.agent_range_m * std::log(sf.potential_cutoff);
   const double y = v_max * sf.step_time_s;
-  m.search_radius_m = 0.5 * (y + std::sqrt(4.0 * b_cut * b_cut + y * y)) + 2.0 * m.max_bound_r;
+  return 0.5 * (y + std::sqrt(4.0 * b_cut * b_cut + y * y)) + 2.0 * impl_->max_bound_r;
+}
 
-  // Prefill the density regions.
+void Crowd::PrefillDensityRegions(uint64_t seed) {
+  const CrowdConfig& c = impl_->config;
   for (size_t d = 0; d < c.density.size(); ++d) {
     const DensityControl& dc = c.density[d];
     if (!dc.prefill) continue;
@@ -491,6 +617,13 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
         ++failures;
     }
   }
+}
+
+// The states at t = 0: scripted agents where their paths start; agents placed overlapping (a
+// crowded file, a dense spawn) pushed apart. Routes keep their first points, the anchors of
+// standing agents move with them.
+void Crowd::SettleStartingStates() {
+  Impl& m = *impl_;
   for (size_t i = 0; i < states_.size(); ++i) {
     if (m.agents[i].scripted >= 0) {
       const AgentState& s = m.scripted->states()[m.agents[i].scripted];
@@ -500,17 +633,18 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
     }
     states_[i].gait_phase_rad = 0.0;
   }
-  // Agents placed overlapping (a crowded file, a dense spawn) are pushed apart before t = 0;
-  // routes keep their first points, the anchors of standing agents move with them.
   for (int sweep = 0; sweep < 20 && Overlap().pairs > 0; ++sweep) Project(/*settle=*/true);
   for (size_t i = 0; i < states_.size(); ++i)
     if (m.agents[i].standing && m.agents[i].social) m.agents[i].anchor = states_[i].p_W;
-  if (c.warmup_s > 0.0) {
-    CB_CHECK(c.warmup_s <= 600.0, "crowd warmup_s must lie in [0, 600]");
-    time_s_ = -c.warmup_s;
-    Advance(c.warmup_s);
-    time_s_ = 0.0;
-  }
+}
+
+// The crowd simulated for warmup_s before the first frame, its clock then set back to 0.
+void Crowd::WarmUp() {
+  const double warmup_s = impl_->config.warmup_s;
+  if (warmup_s <= 0.0) return;
+  time_s_ = -warmup_s;
+  Advance(warmup_s);
+  time_s_ = 0.0;
 }
 
 Crowd::~Crowd() = default;

@@ -199,6 +199,21 @@ class Crowd final : public MotionModel {
 
  private:
   struct Impl;
+  // Construction, in this order. Checks throw ConfigError with the entry's key path.
+  void CheckTimeSteps() const;
+  void SetUpAgents(uint64_t seed);
+  void SetUpAgent(size_t index, uint64_t fluctuation_seed, std::vector<AgentSpec>* scripted_specs);
+  void SetUpGroups();
+  /// Checks the members of config.groups[group_index] and labels them; their agent indices.
+  std::vector<int> EnrolGroupMembers(size_t group_index);
+  void ScheduleEvents();
+  void SetUpFlows(uint64_t seed);
+  void SetUpDensityControl();
+  double NeighbourSearchRadius_m() const;
+  void PrefillDensityRegions(uint64_t seed);
+  void SettleStartingStates();
+  void WarmUp();
+
   void Substep(double h_s);
   void RunEvents();
   void RunFlows(double h_s);

@@ -173,6 +173,22 @@ TEST(CrowdTest, MergeAndJoinChangeMembershipAndAreRecorded) {
   for (const auto& s : crowd.states()) EXPECT_LT((s.p_W - com).norm(), 3.0);
 }
 
+// The ConfigError that building a crowd from these inputs throws.
+ConfigError ConstructionError(std::vector<AgentSpec> specs, CrowdConfig config) {
+  try {
+    Crowd crowd(std::move(specs), std::move(config), 1);
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "accepted";
+  return ConfigError("", "");
+}
+
+std::vector<AgentSpec> FourWalkers() {
+  return {Social(1, {{0, 0}, {9, 0}}), Social(2, {{0, 1}, {9, 1}}), Social(3, {{0, 2}, {9, 2}}),
+          Social(4, {{0, 3}, {9, 3}})};
+}
+
 TEST(CrowdTest, EventsNamingUnknownGroupsAreRefused) {
   CrowdConfig config;
   config.groups = {{1, {1, 2}}};
@@ -182,13 +198,123 @@ TEST(CrowdTest, EventsNamingUnknownGroupsAreRefused) {
   merge.group = 1;
   merge.other_group = 5;
   config.events = {merge};
-  try {
-    Crowd crowd({Social(1, {{0, 0}, {9, 0}}), Social(2, {{0, 1}, {9, 0}})}, config, 1);
-    FAIL() << "accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("events[0]: group 5 does not exist at 2 s"), std::string::npos)
-        << e.what();
-  }
+  const ConfigError e = ConstructionError(FourWalkers(), config);
+  EXPECT_EQ(e.key_path(), "events[0]");
+  EXPECT_EQ(e.message(), "group 5 does not exist at 2 s");
+  EXPECT_STREQ(e.what(), "events[0]: group 5 does not exist at 2 s");
+}
+
+TEST(CrowdTest, AnEventIsNamedByItsIndexInTheConfigNotItsTurn) {
+  // Events run in time order: the merge at 1 s (events[1]) absorbs group 2, so the split at 3 s
+  // (events[0]) finds no group 2.
+  CrowdConfig config;
+  config.groups = {{1, {1, 2}}, {2, {3, 4}}};
+  CrowdEvent split;
+  split.type = CrowdEvent::Type::kSplit;
+  split.time_s = 3.0;
+  split.group = 2;
+  split.agent_ids = {4};
+  CrowdEvent merge;
+  merge.type = CrowdEvent::Type::kMerge;
+  merge.time_s = 1.0;
+  merge.group = 1;
+  merge.other_group = 2;
+  config.events = {split, merge};
+  const ConfigError e = ConstructionError(FourWalkers(), config);
+  EXPECT_EQ(e.key_path(), "events[0]");
+  EXPECT_EQ(e.message(), "group 2 does not exist at 3 s");
+  // Without the merge the split is valid.
+  config.events = {split};
+  EXPECT_NO_THROW(Crowd(FourWalkers(), config, 1));
+}
+
+TEST(CrowdTest, BadGroupsAreNamedByTheirIndexNotTheirId) {
+  CrowdConfig config;
+  config.groups = {{4, {1, 2}}, {5, {3, 99}}};
+  ConfigError e = ConstructionError(FourWalkers(), config);
+  EXPECT_EQ(e.key_path(), "groups[1].agents[1]");
+  EXPECT_EQ(e.message(), "group 5: no agent has id 99");
+  config.groups = {{4, {1, 2}}, {4, {3, 4}}};
+  e = ConstructionError(FourWalkers(), config);
+  EXPECT_EQ(e.key_path(), "groups[1].id");
+  EXPECT_EQ(e.message(), "group 4 is given twice");
+  config.groups = {{4, {1}}};
+  EXPECT_EQ(ConstructionError(FourWalkers(), config).key_path(), "groups[0].agents");
+  config.groups = {{4, {1, 2}}, {6, {3, 2}}};
+  e = ConstructionError(FourWalkers(), config);
+  EXPECT_EQ(e.key_path(), "groups[1].agents[1]");
+  EXPECT_EQ(e.message(), "group 6: agent 2 is already in group 4");
+}
+
+TEST(CrowdTest, EveryConstructionCheckNamesItsEntry) {
+  const auto error_of = [](std::vector<AgentSpec> specs, CrowdConfig config) {
+    return ConstructionError(std::move(specs), std::move(config)).key_path();
+  };
+  CrowdConfig config;
+  config.substep_s = 0.5;
+  EXPECT_EQ(error_of(FourWalkers(), config), "substep_s");
+  config = {};
+  config.warmup_s = 601;
+  EXPECT_EQ(error_of(FourWalkers(), config), "warmup_s");
+  std::vector<AgentSpec> specs = FourWalkers();
+  specs[2].path_m.clear();
+  EXPECT_EQ(error_of(specs, {}), "agents[2].path_m");
+  specs = FourWalkers();
+  specs[1].motion = Motion::kScripted;
+  specs[1].end = PathEnd::kLeave;
+  EXPECT_EQ(error_of(specs, {}), "agents[1].end");
+  specs[1].end = PathEnd::kStop;
+  specs[1].speed_mps = -1.0;  // refused by the scripted paths
+  const ConfigError scripted = ConstructionError(specs, {});
+  EXPECT_EQ(scripted.key_path(), "agents[1]");
+  EXPECT_EQ(scripted.message(), "agent 2: speed_mps must be >= 0");
+  CrowdEvent join;
+  join.type = CrowdEvent::Type::kJoin;
+  join.time_s = 1.0;
+  join.group = 1;
+  join.agent_ids = {7};
+  config = {};
+  config.groups = {{1, {1, 2}}};
+  config.events = {join};
+  EXPECT_EQ(error_of(FourWalkers(), config), "events[0]");
+  // Flows and density regions.
+  FlowSpec flow;
+  flow.name = "east";
+  flow.source = Region::Box("a", {0, 0}, {1, 1});
+  flow.sink = Region::Box("b", {8, 0}, {9, 1});
+  flow.capacity = 4;
+  const auto with_pool = [&](const CrowdConfig& c) {
+    std::vector<AgentSpec> s = FourWalkers();
+    for (AgentSpec body : FlowPoolSpecs(c.flows[0], 1000, 1)) {
+      body.pool_flow = 0;
+      s.push_back(body);
+    }
+    return s;
+  };
+  config = {};
+  config.flows = {flow, flow};
+  config.flows[1].name = "west";
+  config.flows[1].rate_pps = -1;
+  EXPECT_EQ(error_of(with_pool(config), config), "flows[1].rate_pps");
+  config.flows[1] = flow;
+  config.flows[1].sink.polygon_m.resize(2);
+  EXPECT_EQ(error_of(with_pool(config), config), "flows[1].sink");
+  config.flows = {flow};
+  DensityControl density;
+  density.region = Region::Box("middle", {3, 0}, {6, 1});
+  density.flows = {"east", "north"};
+  config.density = {density};
+  EXPECT_EQ(error_of(with_pool(config), config), "density[0].flows[1]");
+  config.density[0].flows.clear();
+  EXPECT_EQ(error_of(with_pool(config), config), "density[0].flows");
+  config.density[0] = density;
+  config.density[0].flows = {"east"};
+  config.density[0].region.polygon_m.resize(2);
+  EXPECT_EQ(error_of(with_pool(config), config), "density[0].region");
+  config.density.clear();
+  specs = with_pool(config);
+  specs.back().pool_flow = 3;
+  EXPECT_EQ(error_of(specs, config), "agents[" + std::to_string(specs.size() - 1) + "].pool_flow");
 }
 
 TEST(CrowdTest, StopHoldsTheAgentForItsDuration) {
