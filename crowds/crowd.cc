@@ -251,12 +251,18 @@ struct Crowd::Impl {
 
 namespace {
 
+// World-frame discs of an agent at position p facing `forward` (the unit vector of its heading).
+template <typename Fn>
+void ForEachDisc(const std::vector<FootprintDisc>& discs, const Eigen::Vector2d& p,
+                 const Eigen::Vector2d& forward, Fn&& fn) {
+  for (const FootprintDisc& d : discs) fn(Eigen::Vector2d(p + d.forward_m * forward), d.radius_m);
+}
+
 // World-frame discs of an agent at position p and heading h.
 template <typename Fn>
 void ForEachDisc(const std::vector<FootprintDisc>& discs, const Eigen::Vector2d& p, double h,
                  Fn&& fn) {
-  const Eigen::Vector2d f = Unit(h);
-  for (const FootprintDisc& d : discs) fn(Eigen::Vector2d(p + d.forward_m * f), d.radius_m);
+  ForEachDisc(discs, p, Unit(h), fn);
 }
 
 }  // namespace
@@ -1025,168 +1031,232 @@ void Crowd::Integrate(double h) {
   Impl& m = *impl_;
   const SocialForceParams& sf = m.config.social_force;
   const size_t n = states_.size();
+  IndexNeighbours();
+  const double cos_view = std::cos(0.5 * sf.view_angle_deg * kDegToRad);
+  const double half_vision = sf.group_vision_deg * kDegToRad;
+  const int fluct_slot = static_cast<int>(std::floor(time_s_ / kFluctuationPeriod_s));
+  const int fluct_prev = static_cast<int>(std::floor((time_s_ - h) / kFluctuationPeriod_s));
+  const bool fresh_fluctuation = fluct_slot != fluct_prev || substeps_done_ == 0;
+  for (size_t i = 0; i < n; ++i) {
+    Impl::Agent& a = m.agents[i];
+    a.accel.setZero();
+    if (a.social && states_[i].active)
+      a.accel = Acceleration_mps2(i, cos_view, half_vision, fresh_fluctuation);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!m.agents[i].social || !states_[i].active) continue;
+    StepVelocityAndPosition(i, h);
+    TurnHeading(i, h);
+  }
+  ++substeps_done_;
+  last_h_ = h;
+}
+
+// The grid of this step's positions, and how far each agent's potential reaches: |r| beyond
+// which b > b_cut for its step y = v Δt (HM95 eq. 4), plus its footprint.
+void Crowd::IndexNeighbours() {
+  Impl& m = *impl_;
+  const SocialForceParams& sf = m.config.social_force;
+  const size_t n = states_.size();
   m.positions.resize(n);
   for (size_t i = 0; i < n; ++i)
     m.positions[i] = states_[i].active ? states_[i].p_W : Eigen::Vector2d(NAN, NAN);
   m.grid.Build(m.positions, std::max(1.0, 0.5 * m.search_radius_m));
-  // How far each agent's potential reaches this step: |r| beyond which b > b_cut for its step
-  // y = v Δt (HM95 eq. 4), plus its footprint.
   const double b_cut = -sf.agent_range_m * std::log(sf.potential_cutoff);
   m.reach_m.resize(n);
   for (size_t j = 0; j < n; ++j) {
     const double y = states_[j].v_W.norm() * sf.step_time_s;
     m.reach_m[j] = 0.5 * (y + std::sqrt(4.0 * b_cut * b_cut + y * y)) + m.agents[j].bound_r;
   }
-  const double cos_view = std::cos(0.5 * sf.view_angle_deg * kDegToRad);
-  const double half_vision = sf.group_vision_deg * kDegToRad;
-  const int fluct_slot = static_cast<int>(std::floor(time_s_ / kFluctuationPeriod_s));
-  const int fluct_prev = static_cast<int>(std::floor((time_s_ - h) / kFluctuationPeriod_s));
+}
 
-  for (size_t i = 0; i < n; ++i) {
-    Impl::Agent& a = m.agents[i];
-    AgentState& st = states_[i];
-    a.accel.setZero();
-    if (!a.social || !st.active) continue;
-    // Desired velocity (HM95 eq. 2): towards the current waypoint at v⁰; standing and stopped
-    // agents hold their anchor (they step back to it when pushed).
-    const bool holding = a.standing || a.stop_until > time_s_ - 1e-9 || (time_s_ <= 0.0 && a.flow < 0);
-    Eigen::Vector2d e(std::cos(st.heading_rad), std::sin(st.heading_rad));
-    Eigen::Vector2d v_desired(0, 0);
-    if (holding) {
-      const Eigen::Vector2d back = a.anchor - st.p_W;
-      const double d = back.norm();
-      if (d > 0.05) v_desired = back / d * std::min(0.5, d);
-    } else {
-      const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
-      const double d = to.norm();
-      e = SafeNormal(to, d);
-      double speed = a.v0;
-      const bool last = a.waypoint + 1 == a.route.size();
-      if (last && a.end == PathEnd::kStop) speed *= std::min(1.0, d / kArrivalSlowdown_m);
-      v_desired = e * speed;
-    }
-    Eigen::Vector2d f = (v_desired - st.v_W) / sf.relaxation_time_s;
+// The sum of the forces on agent i (per unit mass), in the order of docs/crowds.md's table.
+Eigen::Vector2d Crowd::Acceleration_mps2(size_t i, double cos_view, double half_vision,
+                                         bool fresh_fluctuation) {
+  Impl::Agent& a = impl_->agents[i];
+  const AgentState& st = states_[i];
+  const SocialForceParams& sf = impl_->config.social_force;
+  // Standing and stopped agents hold their anchor (they step back to it when pushed).
+  const bool holding =
+      a.standing || a.stop_until > time_s_ - 1e-9 || (time_s_ <= 0.0 && a.flow < 0);
+  Eigen::Vector2d e(std::cos(st.heading_rad), std::sin(st.heading_rad));
+  Eigen::Vector2d f = DrivingForce_mps2(i, holding, &e);
+  AddAgentRepulsion(i, e, holding, cos_view, &f);
+  AddObstacleRepulsion(i, &f);
+  if (st.group_id >= 0 && !holding) AddGroupForces(i, e, half_vision, &f);
+  // Fluctuation ξ (HM95 eq. 8), a fresh draw every kFluctuationPeriod_s.
+  if (fresh_fluctuation)
+    a.xi = Eigen::Vector2d(a.rng.Normal(), a.rng.Normal()) * sf.fluctuation_mps2;
+  if (!holding) f += a.xi;
+  return f;
+}
 
-    // Repulsion from other agents (HM95 eqs. 3–4, 7): the elliptical potential of β about its
-    // step y = v_β Δt, seen from the nearest pair of footprint discs.
-    m.grid.ForEachCandidate(st.p_W, m.search_radius_m, [&](int j) {
-      if (j == static_cast<int>(i) || !states_[j].active) return;
-      const AgentState& sj = states_[j];
-      // β's potential reaches as far as its own step allows (see search_radius_m).
-      const double reach = m.reach_m[j] + a.bound_r;
-      if ((sj.p_W - st.p_W).squaredNorm() > reach * reach) return;
-      double best_gap = kInf;
-      Eigen::Vector2d best_d(1, 0);
-      ForEachDisc(a.discs, st.p_W, st.heading_rad, [&](const Eigen::Vector2d& qi, double ri) {
-        ForEachDisc(m.agents[j].discs, sj.p_W, sj.heading_rad,
-                    [&](const Eigen::Vector2d& qj, double rj) {
-                      const Eigen::Vector2d d = qi - qj;
-                      const double gap = d.norm() - ri - rj;
-                      if (gap < best_gap) best_gap = gap, best_d = d;
-                    });
-      });
-      const Eigen::Vector2d n_ij = SafeNormal(best_d, best_d.norm());
-      const Eigen::Vector2d r = n_ij * std::max(best_gap + 2.0 * sf.reference_radius_m, 0.05);
-      const Eigen::Vector2d y = sj.v_W * sf.step_time_s;
-      const double r_norm = r.norm(), ry_norm = (r - y).norm();
-      const double s = r_norm + ry_norm;
-      const double b = 0.5 * std::sqrt(std::max(s * s - y.squaredNorm(), 1e-8));
-      const double potential = sf.agent_strength_m2ps2 * std::exp(-b / sf.agent_range_m);
-      Eigen::Vector2d force = potential / sf.agent_range_m * s / (4.0 * b) *
-                              (r / r_norm + (ry_norm > 1e-9 ? Eigen::Vector2d((r - y) / ry_norm)
-                                                            : Eigen::Vector2d(r / r_norm)));
-      // Anisotropy (HM95 eq. 7): weaker from what lies behind (outside the view angle 2φ).
-      const bool in_view = e.dot(-force) >= force.norm() * cos_view;
-      force *= in_view ? 1.0 : sf.out_of_view_weight;
-      f += force;
-      // Passing side: someone ahead and approaching → a push to the right of the walking
-      // direction, scaled like the potential.
-      const Eigen::Vector2d to_j = -n_ij;
-      if (!holding && to_j.dot(e) > 0.7 && (sj.v_W - st.v_W).dot(to_j) < 0.0)
-        f += Right(e) * sf.keep_right_mps2 * potential / sf.agent_strength_m2ps2;
-    });
-
-    // Walls and pillars (HM95 eq. 5): U⁰ exp(−d/R) from the nearest point, d from the rim.
-    ForEachDisc(a.discs, st.p_W, st.heading_rad, [&](const Eigen::Vector2d& q, double r) {
-      const double k = sf.obstacle_strength_m2ps2 / sf.obstacle_range_m;
-      auto wall = [&](double d, const Eigen::Vector2d& normal) {
-        if (d < 1.5) f += normal * k * std::exp(-std::max(d, 0.0) / sf.obstacle_range_m);
-      };
-      wall(q.x() - r - m.config.walkable_min_m.x(), {1, 0});
-      wall(m.config.walkable_max_m.x() - q.x() - r, {-1, 0});
-      wall(q.y() - r - m.config.walkable_min_m.y(), {0, 1});
-      wall(m.config.walkable_max_m.y() - q.y() - r, {0, -1});
-      for (const auto& o : m.config.obstacles) {
-        const Eigen::Vector2d d = q - o.center_m;
-        const double dn = d.norm();
-        wall(dn - o.radius_m - r, SafeNormal(d, dn));
-      }
-    });
-
-    // Group terms (Moussaïd et al. 2010, eqs. 2–4).
-    if (st.group_id >= 0 && !holding) {
-      const std::vector<int>& members = m.groups[st.group_id];
-      if (members.size() >= 2) {
-        Eigen::Vector2d com(0, 0);
-        for (int k : members) com += states_[k].p_W;
-        com /= static_cast<double>(members.size());
-        const Eigen::Vector2d to_com = com - st.p_W;
-        const double d_com = to_com.norm();
-        // Gaze: the head turns by α to keep the centre of mass within the vision field φ;
-        // walking slows in proportion (f_vis = −β₁ α V).
-        if (d_com > 1e-6) {
-          const double angle = std::acos(std::clamp(e.dot(to_com / d_com), -1.0, 1.0));
-          const double alpha = std::max(0.0, angle - half_vision);
-          f += -sf.group_gaze * alpha * st.v_W;
-        }
-        // Attraction to the centre of mass beyond (N − 1)/2 m.
-        if (d_com > 0.5 * (members.size() - 1)) f += sf.group_attraction * to_com / d_com;
-        // Repulsion between members that come too close.
-        for (int k : members) {
-          if (k == static_cast<int>(i)) continue;
-          const Eigen::Vector2d d = st.p_W - states_[k].p_W;
-          const double gap = d.norm() - a.discs.front().radius_m - m.agents[k].discs.front().radius_m;
-          if (gap < sf.group_safety_gap_m) f += sf.group_repulsion * SafeNormal(d, d.norm());
-        }
-      }
-    }
-
-    // Fluctuation ξ (HM95 eq. 8), a fresh draw every kFluctuationPeriod_s.
-    if (fluct_slot != fluct_prev || substeps_done_ == 0)
-      a.xi = Eigen::Vector2d(a.rng.Normal(), a.rng.Normal()) * sf.fluctuation_mps2;
-    if (!holding) f += a.xi;
-    a.accel = f;
+// Desired velocity (HM95 eq. 2): towards the current waypoint at v⁰, slowing down over the last
+// metres of a stop; or back to the anchor. `e_W`: the walking direction (set when walking).
+Eigen::Vector2d Crowd::DrivingForce_mps2(size_t i, bool holding, Eigen::Vector2d* e_W) const {
+  const Impl::Agent& a = impl_->agents[i];
+  const AgentState& st = states_[i];
+  Eigen::Vector2d v_desired(0, 0);
+  if (holding) {
+    const Eigen::Vector2d back = a.anchor - st.p_W;
+    const double d = back.norm();
+    if (d > 0.05) v_desired = back / d * std::min(0.5, d);
+  } else {
+    const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
+    const double d = to.norm();
+    *e_W = SafeNormal(to, d);
+    double speed = a.v0;
+    const bool last = a.waypoint + 1 == a.route.size();
+    if (last && a.end == PathEnd::kStop) speed *= std::min(1.0, d / kArrivalSlowdown_m);
+    v_desired = *e_W * speed;
   }
+  return (v_desired - st.v_W) / impl_->config.social_force.relaxation_time_s;
+}
 
-  // Semi-implicit Euler, speed capped at v_max = 1.3 v⁰ (HM95 eq. 6).
-  for (size_t i = 0; i < n; ++i) {
-    Impl::Agent& a = m.agents[i];
-    AgentState& st = states_[i];
-    if (!a.social || !st.active) continue;
-    st.v_W += a.accel * h;
-    const double cap = a.standing || a.stop_until > time_s_ || (time_s_ <= 0.0 && a.flow < 0)
-                           ? 0.6
-                           : sf.max_speed_factor * a.v0;
-    const double speed = st.v_W.norm();
-    if (speed > cap) st.v_W *= cap / speed;
-    a.step_start = st.p_W;  // for the velocity after the projection
-    st.p_W += st.v_W * h;
-    // Heading follows the velocity once it is clear of jitter, at most turn_rate per second;
-    // turned before the contact projection so that turning footprints do not overlap.
-    const double speed_now = st.v_W.norm();
-    double target = st.heading_rad;
-    if (speed_now > 0.15) {
-      target = std::atan2(st.v_W.y(), st.v_W.x());
-    } else if (!a.standing && a.stop_until <= time_s_ && a.waypoint < a.route.size()) {
-      const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
-      if (to.norm() > 0.3) target = std::atan2(to.y(), to.x());
+// Repulsion from other agents (HM95 eqs. 3–4, 7): the elliptical potential of β about its step
+// y = v_β Δt, seen from the nearest pair of footprint discs; and the passing side. The crowd's
+// hot loop: flatten inlines the grid walk and the disc loops into one loop (12 % faster at 1000
+// agents than the call GCC leaves otherwise).
+[[gnu::flatten]] void Crowd::AddAgentRepulsion(size_t i, const Eigen::Vector2d& e_W, bool holding,
+                                               double cos_view, Eigen::Vector2d* f_mps2) const {
+  const Impl& m = *impl_;
+  const SocialForceParams& sf = m.config.social_force;
+  const Impl::Agent& a = m.agents[i];
+  const AgentState& st = states_[i];
+  // Locals, not the caller's vectors: the pair loop keeps them in registers; the agent's own
+  // heading is turned into a vector once, not per neighbour.
+  const Eigen::Vector2d e = e_W;
+  Eigen::Vector2d f = *f_mps2;
+  const Eigen::Vector2d forward = Unit(st.heading_rad);
+  m.grid.ForEachCandidate(st.p_W, m.search_radius_m, [&](int j) {
+    if (j == static_cast<int>(i) || !states_[j].active) return;
+    const AgentState& sj = states_[j];
+    // β's potential reaches as far as its own step allows (see search_radius_m).
+    const double reach = m.reach_m[j] + a.bound_r;
+    if ((sj.p_W - st.p_W).squaredNorm() > reach * reach) return;
+    double best_gap = kInf;
+    Eigen::Vector2d best_d(1, 0);
+    ForEachDisc(a.discs, st.p_W, forward, [&](const Eigen::Vector2d& qi, double ri) {
+      ForEachDisc(m.agents[j].discs, sj.p_W, sj.heading_rad,
+                  [&](const Eigen::Vector2d& qj, double rj) {
+                    const Eigen::Vector2d d = qi - qj;
+                    const double gap = d.norm() - ri - rj;
+                    if (gap < best_gap) best_gap = gap, best_d = d;
+                  });
+    });
+    const Eigen::Vector2d n_ij = SafeNormal(best_d, best_d.norm());
+    const Eigen::Vector2d r = n_ij * std::max(best_gap + 2.0 * sf.reference_radius_m, 0.05);
+    const Eigen::Vector2d y = sj.v_W * sf.step_time_s;
+    const double r_norm = r.norm(), ry_norm = (r - y).norm();
+    const double s = r_norm + ry_norm;
+    const double b = 0.5 * std::sqrt(std::max(s * s - y.squaredNorm(), 1e-8));
+    const double potential = sf.agent_strength_m2ps2 * std::exp(-b / sf.agent_range_m);
+    Eigen::Vector2d force = potential / sf.agent_range_m * s / (4.0 * b) *
+                            (r / r_norm + (ry_norm > 1e-9 ? Eigen::Vector2d((r - y) / ry_norm)
+                                                          : Eigen::Vector2d(r / r_norm)));
+    // Anisotropy (HM95 eq. 7): weaker from what lies behind (outside the view angle 2φ).
+    const bool in_view = e.dot(-force) >= force.norm() * cos_view;
+    force *= in_view ? 1.0 : sf.out_of_view_weight;
+    f += force;
+    // Passing side: someone ahead and approaching → a push to the right of the walking
+    // direction, scaled like the potential.
+    const Eigen::Vector2d to_j = -n_ij;
+    if (!holding && to_j.dot(e) > 0.7 && (sj.v_W - st.v_W).dot(to_j) < 0.0)
+      f += Right(e) * sf.keep_right_mps2 * potential / sf.agent_strength_m2ps2;
+  });
+  *f_mps2 = f;
+}
+
+// Walls and pillars (HM95 eq. 5): U⁰ exp(−d/R) from the nearest point, d from each disc's rim.
+void Crowd::AddObstacleRepulsion(size_t i, Eigen::Vector2d* f_mps2) const {
+  const CrowdConfig& c = impl_->config;
+  const SocialForceParams& sf = c.social_force;
+  const AgentState& st = states_[i];
+  Eigen::Vector2d f = *f_mps2;
+  const auto& discs = impl_->agents[i].discs;
+  ForEachDisc(discs, st.p_W, st.heading_rad, [&](const Eigen::Vector2d& q, double r) {
+    const double k = sf.obstacle_strength_m2ps2 / sf.obstacle_range_m;
+    auto wall = [&](double d, const Eigen::Vector2d& normal) {
+      if (d < 1.5) f += normal * k * std::exp(-std::max(d, 0.0) / sf.obstacle_range_m);
+    };
+    wall(q.x() - r - c.walkable_min_m.x(), {1, 0});
+    wall(c.walkable_max_m.x() - q.x() - r, {-1, 0});
+    wall(q.y() - r - c.walkable_min_m.y(), {0, 1});
+    wall(c.walkable_max_m.y() - q.y() - r, {0, -1});
+    for (const auto& o : c.obstacles) {
+      const Eigen::Vector2d d = q - o.center_m;
+      const double dn = d.norm();
+      wall(dn - o.radius_m - r, SafeNormal(d, dn));
     }
-    const double turn = std::clamp(WrapAngle(target - st.heading_rad),
-                                   -a.profile->turn_rate_radps * h, a.profile->turn_rate_radps * h);
-    st.heading_rad = WrapAngle(st.heading_rad + turn);
+  });
+  *f_mps2 = f;
+}
+
+// Group terms (Moussaïd et al. 2010, eqs. 2–4): gaze, attraction to the centre of mass,
+// repulsion between members.
+void Crowd::AddGroupForces(size_t i, const Eigen::Vector2d& e, double half_vision,
+                           Eigen::Vector2d* f_mps2) {
+  Impl& m = *impl_;
+  const SocialForceParams& sf = m.config.social_force;
+  const AgentState& st = states_[i];
+  const std::vector<int>& members = m.groups[st.group_id];
+  if (members.size() < 2) return;
+  Eigen::Vector2d& f = *f_mps2;
+  Eigen::Vector2d com(0, 0);
+  for (int k : members) com += states_[k].p_W;
+  com /= static_cast<double>(members.size());
+  const Eigen::Vector2d to_com = com - st.p_W;
+  const double d_com = to_com.norm();
+  // Gaze: the head turns by α to keep the centre of mass within the vision field φ; walking
+  // slows in proportion (f_vis = −β₁ α V).
+  if (d_com > 1e-6) {
+    const double angle = std::acos(std::clamp(e.dot(to_com / d_com), -1.0, 1.0));
+    const double alpha = std::max(0.0, angle - half_vision);
+    f += -sf.group_gaze * alpha * st.v_W;
   }
-  ++substeps_done_;
-  last_h_ = h;
+  // Attraction to the centre of mass beyond (N − 1)/2 m.
+  if (d_com > 0.5 * (members.size() - 1)) f += sf.group_attraction * to_com / d_com;
+  // Repulsion between members that come too close.
+  for (int k : members) {
+    if (k == static_cast<int>(i)) continue;
+    const Eigen::Vector2d d = st.p_W - states_[k].p_W;
+    const double gap =
+        d.norm() - m.agents[i].discs.front().radius_m - m.agents[k].discs.front().radius_m;
+    if (gap < sf.group_safety_gap_m) f += sf.group_repulsion * SafeNormal(d, d.norm());
+  }
+}
+
+// Semi-implicit Euler, speed capped at v_max = 1.3 v⁰ (HM95 eq. 6); a holding agent steps at
+// most 0.6 m/s.
+void Crowd::StepVelocityAndPosition(size_t i, double h) {
+  Impl::Agent& a = impl_->agents[i];
+  AgentState& st = states_[i];
+  st.v_W += a.accel * h;
+  const double cap = a.standing || a.stop_until > time_s_ || (time_s_ <= 0.0 && a.flow < 0)
+                         ? 0.6
+                         : impl_->config.social_force.max_speed_factor * a.v0;
+  const double speed = st.v_W.norm();
+  if (speed > cap) st.v_W *= cap / speed;
+  a.step_start = st.p_W;  // for the velocity after the projection
+  st.p_W += st.v_W * h;
+}
+
+// Heading follows the velocity once it is clear of jitter, at most turn_rate per second; turned
+// before the contact projection so that turning footprints do not overlap.
+void Crowd::TurnHeading(size_t i, double h) {
+  const Impl::Agent& a = impl_->agents[i];
+  AgentState& st = states_[i];
+  const double speed_now = st.v_W.norm();
+  double target = st.heading_rad;
+  if (speed_now > 0.15) {
+    target = std::atan2(st.v_W.y(), st.v_W.x());
+  } else if (!a.standing && a.stop_until <= time_s_ && a.waypoint < a.route.size()) {
+    const Eigen::Vector2d to = a.route[a.waypoint] - st.p_W;
+    if (to.norm() > 0.3) target = std::atan2(to.y(), to.x());
+  }
+  const double turn = std::clamp(WrapAngle(target - st.heading_rad),
+                                 -a.profile->turn_rate_radps * h, a.profile->turn_rate_radps * h);
+  st.heading_rad = WrapAngle(st.heading_rad + turn);
 }
 
 // Hard contact: overlapping footprints are pushed apart along the line between their nearest

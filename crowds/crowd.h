@@ -217,7 +217,20 @@ class Crowd final : public MotionModel {
   void Substep(double h_s);
   void RunEvents();
   void RunFlows(double h_s);
+  // One sub-step of the social force model: forces, then velocities, positions and headings.
   void Integrate(double h_s);
+  void IndexNeighbours();
+  Eigen::Vector2d Acceleration_mps2(size_t index, double cos_view, double half_vision_rad,
+                                    bool fresh_fluctuation);
+  /// `e_W`: in, the heading's direction; out, the walking direction when walking.
+  Eigen::Vector2d DrivingForce_mps2(size_t index, bool holding, Eigen::Vector2d* e_W) const;
+  void AddAgentRepulsion(size_t index, const Eigen::Vector2d& e_W, bool holding, double cos_view,
+                         Eigen::Vector2d* f_mps2) const;
+  void AddObstacleRepulsion(size_t index, Eigen::Vector2d* f_mps2) const;
+  void AddGroupForces(size_t index, const Eigen::Vector2d& e_W, double half_vision_rad,
+                      Eigen::Vector2d* f_mps2);
+  void StepVelocityAndPosition(size_t index, double h_s);
+  void TurnHeading(size_t index, double h_s);
   /// Contact projection; `settle`: only separate (no velocities, headings or odometry).
   void Project(bool settle = false);
   void FollowRoutes();
