@@ -231,13 +231,39 @@ void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
   timings_.segmentation_ms = sw.ElapsedMs();
 }
 
-void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_index,
-                                  const cv::Mat& depth_m, sim::TruthFrame* truth,
-                                  bool silhouettes) {
-  Stopwatch sw;
-  const int w = viewport_.width, h = viewport_.height;
+// What the silhouette passes work from and give, for one agent (see AnnotateVisibility).
+struct Renderer::AgentWindow {
+  std::vector<int> geoms;  // indices into all_geoms_ (the scene before culling)
+  PixelBox box{};          // conservative pixel box of the whole silhouette, not clipped
+  bool in_view = false;    // box overlaps the image
+  bool straddles = false;  // the body reaches behind the camera: the image is its box
+  bool needs_pass = false;
+  double far_z_m = 0.0;    // farthest camera z any point of the agent has
+  int64_t silhouette_px = 0, in_image_px = 0;
+};
+
+// Agents drawn together in one id render: their windows are pairwise disjoint and their union
+// fits the offscreen buffer (at 1/scale resolution for a window larger than the buffer).
+struct Renderer::SilhouettePass {
+  std::vector<int> agents;
+  PixelBox window;
+  int scale = 1;
+};
+
+namespace {
+
+int Width(const PixelBox& b) { return b.x1 - b.x0 + 1; }
+int Height(const PixelBox& b) { return b.y1 - b.y0 + 1; }
+PixelBox Unite(const PixelBox& a, const PixelBox& b) {
+  return PixelBox{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
+                  std::max(a.y1, b.y1)};
+}
+
+// Visible pixels of each agent and their box, from the full segmentation, into `truth`; the
+// visibility 0 until the silhouettes give it, -1 when they are not computed.
+std::vector<int> CountVisiblePixels(const cv::Mat& agent_index, int w, int h, bool silhouettes,
+                                    sim::TruthFrame* truth) {
   const int n_agents = static_cast<int>(truth->agents.size());
-  // Visible pixels and their box, from the full segmentation.
   std::vector<int> visible(n_agents, 0);
   std::vector<sim::BoxPx> boxes(n_agents, sim::BoxPx{w, h, -1, -1});
   for (int r = 0; r < h; ++r) {
@@ -257,122 +283,144 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
     t.box = visible[a] > 0 ? boxes[a] : sim::BoxPx{};
     t.visibility = silhouettes ? 0.0 : -1.0;  // -1: not computed
   }
+  return visible;
+}
+
+}  // namespace
+
+void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_index,
+                                  const cv::Mat& depth_m, sim::TruthFrame* truth,
+                                  bool silhouettes) {
+  Stopwatch sw;
+  const std::vector<int> visible =
+      CountVisiblePixels(agent_index, viewport_.width, viewport_.height, silhouettes, truth);
   timings_.visibility_passes = 0;
   if (!silhouettes) {
     timings_.visibility_ms = sw.ElapsedMs();
     return;
   }
+  std::vector<AgentWindow> agents = SilhouetteWindows(world, static_cast<int>(visible.size()));
+  MarkAgentsNeedingPasses(agent_index, depth_m, visible, &agents);
+  const std::vector<SilhouettePass> passes = PackSilhouettePasses(agents);
+  if (!passes.empty()) RenderSilhouettePasses(world, passes, &agents);
+  for (size_t a = 0; a < agents.size(); ++a) {
+    sim::AgentTruth& t = truth->agents[a];
+    // Rasterising a window and the full image can differ on a few edge pixels: never let the
+    // silhouette be smaller than what is seen.
+    t.unoccluded_px = static_cast<int>(std::max<int64_t>(agents[a].in_image_px, visible[a]));
+    t.silhouette_px = static_cast<int>(std::max<int64_t>(agents[a].silhouette_px, t.unoccluded_px));
+    t.visibility = t.silhouette_px > 0 ? static_cast<double>(visible[a]) / t.silhouette_px : 0.0;
+    t.truncated = agents[a].straddles || t.silhouette_px > t.unoccluded_px;
+  }
+  timings_.visibility_ms = sw.ElapsedMs();
+  timings_.visibility_passes = static_cast<int>(passes.size());
+}
 
-  // Each agent's window: a conservative pixel box of its whole silhouette, on the image's pixel
-  // grid but not clipped to the image, from its geoms' bounding spheres (geom_rbound).
-  const mjModel* m = world.model();
-  const mjData* d = const_cast<sim::World&>(world).data();
-  const Eigen::Isometry3d X_CW = world.camera().X_WC().inverse();
-  // Geoms per agent from the scene before culling: a silhouette may reach past the image.
-  std::vector<std::vector<int>> agent_geoms(n_agents);  // indices into all_geoms_
+// Each agent's geoms from the scene before culling (a silhouette may reach past the image), and
+// its window: a conservative pixel box of its whole silhouette, on the image's pixel grid but not
+// clipped to the image, from its geoms' bounding spheres (geom_rbound).
+std::vector<Renderer::AgentWindow> Renderer::SilhouetteWindows(const sim::World& world,
+                                                               int n_agents) const {
+  std::vector<AgentWindow> agents(n_agents);
   for (size_t i = 0; i < all_geoms_.size(); ++i) {
     const mjvGeom& g = all_geoms_[i];
     if (g.objtype != mjOBJ_GEOM || g.objid < 0) continue;
     const int a = world.AgentOfGeom(g.objid);
-    if (a >= 0) agent_geoms[a].push_back(static_cast<int>(i));
+    if (a >= 0) agents[a].geoms.push_back(static_cast<int>(i));
   }
-  const PixelBox image{0, 0, w - 1, h - 1};
-  std::vector<PixelBox> window(n_agents);
-  std::vector<bool> in_view(n_agents, false), straddles(n_agents, false);
-  std::vector<double> far_z(n_agents, 0.0);  // farthest camera z any point of the agent has
-  for (int a = 0; a < n_agents; ++a) {
-    double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
-    bool any = false;
-    for (int i : agent_geoms[a]) {
-      const int gid = all_geoms_[i].objid;
-      const Eigen::Vector3d c = X_CW * Eigen::Vector3d(d->geom_xpos[3 * gid], d->geom_xpos[3 * gid + 1],
-                                                      d->geom_xpos[3 * gid + 2]);
-      const double rad = m->geom_rbound[gid];
-      any = true;
-      far_z[a] = std::max(far_z[a], c.z() + rad);
-      if (c.z() - rad <= near_m_) {
-        straddles[a] = true;
-        continue;
-      }
-      // Every point of the sphere has x ≤ c.x + r and c.z − r ≤ z ≤ c.z + r, so x/z is bounded
-      // by the two quotients below (and likewise for the minimum and for y).
-      const double zn = c.z() - rad, zf = c.z() + rad;
-      const double x_hi = std::max((c.x() + rad) / zn, (c.x() + rad) / zf);
-      const double x_lo = std::min((c.x() - rad) / zn, (c.x() - rad) / zf);
-      const double y_hi = std::max((c.y() + rad) / zn, (c.y() + rad) / zf);
-      const double y_lo = std::min((c.y() - rad) / zn, (c.y() - rad) / zf);
-      u0 = std::min(u0, intrinsics_.fx * x_lo + intrinsics_.cx);
-      u1 = std::max(u1, intrinsics_.fx * x_hi + intrinsics_.cx);
-      v0 = std::min(v0, intrinsics_.fy * y_lo + intrinsics_.cy);
-      v1 = std::max(v1, intrinsics_.fy * y_hi + intrinsics_.cy);
-    }
-    if (!any) continue;
-    // A body reaching behind the camera has no bounded silhouette: the image is its window.
-    const PixelBox b = straddles[a] ? image
-                                    : PixelBox{static_cast<int>(std::floor(u0)) - 1,
-                                               static_cast<int>(std::floor(v0)) - 1,
-                                               static_cast<int>(std::ceil(u1)) + 1,
-                                               static_cast<int>(std::ceil(v1)) + 1};
-    if (!b.Overlaps(image)) continue;
-    window[a] = b;
-    in_view[a] = true;
-  }
-  // No pass is needed for an agent whose window lies inside the image and holds no pixel of
-  // another agent or of an occluder nearer than the agent's farthest point: nothing can hide any
-  // part of it, so its silhouette is what is seen. (The test only ever sends agents to a pass
-  // needlessly, never the other way.)
-  std::vector<bool> needs_pass(n_agents, false);
-  for (int a = 0; a < n_agents; ++a) {
-    if (!in_view[a]) continue;
-    const PixelBox& b = window[a];
-    if (straddles[a] || b.x0 < 0 || b.y0 < 0 || b.x1 >= w || b.y1 >= h) {
-      needs_pass[a] = true;
+  const Eigen::Isometry3d X_CW = world.camera().X_WC().inverse();
+  for (AgentWindow& agent : agents) BoundSilhouette(world, X_CW, &agent);
+  return agents;
+}
+
+void Renderer::BoundSilhouette(const sim::World& world, const Eigen::Isometry3d& X_CW,
+                               AgentWindow* agent) const {
+  const mjModel* m = world.model();
+  const mjData* d = const_cast<sim::World&>(world).data();
+  double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
+  for (int i : agent->geoms) {
+    const int gid = all_geoms_[i].objid;
+    const Eigen::Vector3d c = X_CW * Eigen::Vector3d(d->geom_xpos[3 * gid],
+                                                    d->geom_xpos[3 * gid + 1],
+                                                    d->geom_xpos[3 * gid + 2]);
+    const double rad = m->geom_rbound[gid];
+    agent->far_z_m = std::max(agent->far_z_m, c.z() + rad);
+    if (c.z() - rad <= near_m_) {
+      agent->straddles = true;
       continue;
     }
-    const float z_far = static_cast<float>(far_z[a]);
-    for (int r = b.y0; r <= b.y1 && !needs_pass[a]; ++r) {
+    // Every point of the sphere has x ≤ c.x + r and c.z − r ≤ z ≤ c.z + r, so x/z is bounded
+    // by the two quotients below (and likewise for the minimum and for y).
+    const double zn = c.z() - rad, zf = c.z() + rad;
+    const double x_hi = std::max((c.x() + rad) / zn, (c.x() + rad) / zf);
+    const double x_lo = std::min((c.x() - rad) / zn, (c.x() - rad) / zf);
+    const double y_hi = std::max((c.y() + rad) / zn, (c.y() + rad) / zf);
+    const double y_lo = std::min((c.y() - rad) / zn, (c.y() - rad) / zf);
+    u0 = std::min(u0, intrinsics_.fx * x_lo + intrinsics_.cx);
+    u1 = std::max(u1, intrinsics_.fx * x_hi + intrinsics_.cx);
+    v0 = std::min(v0, intrinsics_.fy * y_lo + intrinsics_.cy);
+    v1 = std::max(v1, intrinsics_.fy * y_hi + intrinsics_.cy);
+  }
+  if (agent->geoms.empty()) return;
+  // A body reaching behind the camera has no bounded silhouette: the image is its window.
+  const PixelBox image{0, 0, viewport_.width - 1, viewport_.height - 1};
+  const PixelBox b = agent->straddles ? image
+                                      : PixelBox{static_cast<int>(std::floor(u0)) - 1,
+                                                 static_cast<int>(std::floor(v0)) - 1,
+                                                 static_cast<int>(std::ceil(u1)) + 1,
+                                                 static_cast<int>(std::ceil(v1)) + 1};
+  if (!b.Overlaps(image)) return;
+  agent->box = b;
+  agent->in_view = true;
+}
+
+// No pass is needed for an agent whose window lies inside the image and holds no pixel of another
+// agent or of an occluder nearer than the agent's farthest point: nothing can hide any part of
+// it, so its silhouette is what is seen. (The test only ever sends agents to a pass needlessly,
+// never the other way.)
+void Renderer::MarkAgentsNeedingPasses(const cv::Mat& agent_index, const cv::Mat& depth_m,
+                                       const std::vector<int>& visible_px,
+                                       std::vector<AgentWindow>* agents) const {
+  const int w = viewport_.width, h = viewport_.height;
+  for (int a = 0; a < static_cast<int>(agents->size()); ++a) {
+    AgentWindow& agent = (*agents)[a];
+    if (!agent.in_view) continue;
+    const PixelBox& b = agent.box;
+    agent.needs_pass = agent.straddles || b.x0 < 0 || b.y0 < 0 || b.x1 >= w || b.y1 >= h;
+    const float z_far = static_cast<float>(agent.far_z_m);
+    for (int r = b.y0; r <= b.y1 && !agent.needs_pass; ++r) {
       const int32_t* who = agent_index.ptr<int32_t>(r);
       const float* z = depth_m.ptr<float>(r);
       for (int c = b.x0; c <= b.x1; ++c) {
         if (who[c] != a && who[c] != -1 && z[c] < z_far) {
-          needs_pass[a] = true;
+          agent.needs_pass = true;
           break;
         }
       }
     }
+    if (!agent.needs_pass) agent.silhouette_px = agent.in_image_px = visible_px[a];
   }
-  // Passes: an agent whose window exceeds the offscreen buffer gets a pass of its own, rendered
-  // at 1/scale resolution; the others are packed greedily into passes whose members' windows
-  // are pairwise disjoint and whose union still fits the buffer.
-  struct Pass {
-    std::vector<int> agents;
-    PixelBox window;
-    int scale = 1;
-  };
-  std::vector<Pass> passes;
-  auto width = [](const PixelBox& b) { return b.x1 - b.x0 + 1; };
-  auto height = [](const PixelBox& b) { return b.y1 - b.y0 + 1; };
-  auto unite = [](const PixelBox& a, const PixelBox& b) {
-    return PixelBox{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
-                    std::max(a.y1, b.y1)};
-  };
-  std::vector<int64_t> silhouette(n_agents, 0), in_image(n_agents, 0);
-  for (int a = 0; a < n_agents; ++a) {
-    if (!in_view[a]) continue;
-    if (!needs_pass[a]) {
-      silhouette[a] = in_image[a] = visible[a];
-      continue;
-    }
-    const PixelBox& b = window[a];
-    const int scale = std::max({1, (width(b) + w - 1) / w, (height(b) + h - 1) / h});
+}
+
+// An agent whose window exceeds the offscreen buffer gets a pass of its own, rendered at 1/scale
+// resolution; the others are packed greedily into passes whose members' windows are pairwise
+// disjoint and whose union still fits the buffer.
+std::vector<Renderer::SilhouettePass> Renderer::PackSilhouettePasses(
+    const std::vector<AgentWindow>& agents) const {
+  const int w = viewport_.width, h = viewport_.height;
+  std::vector<SilhouettePass> passes;
+  for (int a = 0; a < static_cast<int>(agents.size()); ++a) {
+    if (!agents[a].needs_pass) continue;
+    const PixelBox& b = agents[a].box;
+    const int scale = std::max({1, (Width(b) + w - 1) / w, (Height(b) + h - 1) / h});
     bool placed = false;
     if (scale == 1) {
-      for (Pass& p : passes) {
+      for (SilhouettePass& p : passes) {
         if (p.scale != 1) continue;
-        const PixelBox u = unite(p.window, b);
-        if (width(u) > w || height(u) > h) continue;
+        const PixelBox u = Unite(p.window, b);
+        if (Width(u) > w || Height(u) > h) continue;
         if (std::any_of(p.agents.begin(), p.agents.end(),
-                        [&](int o) { return window[o].Overlaps(b); }))
+                        [&](int o) { return agents[o].box.Overlaps(b); }))
           continue;
         p.agents.push_back(a);
         p.window = u;
@@ -382,65 +430,75 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
     }
     if (!placed) passes.push_back({{a}, b, scale});
   }
+  return passes;
+}
 
-  if (!passes.empty()) {
-    const std::vector<int> segid_agent = SegidToAgent(world);
-    const int full_ngeom = scene_.ngeom;
-    saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
-    const mjvGLCamera full[2] = {scene_.camera[0], scene_.camera[1]};
-    scene_.flags[mjRND_SEGMENT] = 1;
-    scene_.flags[mjRND_IDCOLOR] = 1;
-    for (const Pass& pass : passes) {
-      int k = 0;
-      for (int a : pass.agents)
-        for (int i : agent_geoms[a]) scene_.geoms[k++] = all_geoms_[i];
-      scene_.ngeom = k;
-      // The window at 1/scale resolution: a viewport of its size and the frustum narrowed (or
-      // widened) to it. mjr_render sets left/right to frustum_center ± half the viewport's
-      // aspect × height, so each window pixel is exactly an image pixel (scale 1).
-      const int s = pass.scale;
-      const PixelBox& win = pass.window;
-      const mjrRect rect{0, 0, (width(win) + s - 1) / s, (height(win) + s - 1) / s};
-      for (int e = 0; e < 2; ++e) {
-        const float px = (full[e].frustum_top - full[e].frustum_bottom) / h;  // at near plane
-        const float left = full[e].frustum_center - 0.5f * px * w;
-        mjvGLCamera& cam = scene_.camera[e];
-        cam.frustum_top = full[e].frustum_top - px * win.y0;
-        cam.frustum_bottom = cam.frustum_top - px * s * rect.height;
-        cam.frustum_center = left + px * (win.x0 + 0.5f * s * rect.width);
-      }
-      mjr_render(rect, &scene_, &context_);
-      mjr_readPixels(rgb_buffer_.data(), nullptr, rect, &context_);
-      for (int jb = 0; jb < rect.height; ++jb) {
-        const int y = win.y0 + (rect.height - 1 - jb) * s;  // image row (OpenGL counts up)
-        const unsigned char* row = rgb_buffer_.data() + 3 * static_cast<size_t>(jb) * rect.width;
-        for (int i = 0; i < rect.width; ++i) {
-          const int a = AgentAt(row + 3 * i, segid_agent);
-          if (a < 0 || !needs_pass[a]) continue;
-          const int x = win.x0 + i * s;
-          silhouette[a] += s * s;
-          if (x >= 0 && x < w && y >= 0 && y < h) in_image[a] += s * s;
-        }
-      }
+// Id renders of the passes' agents alone; each pixel adds to its agent's silhouette, and to the
+// part of it inside the image. The scene, cameras and flags are restored afterwards.
+void Renderer::RenderSilhouettePasses(const sim::World& world,
+                                      const std::vector<SilhouettePass>& passes,
+                                      std::vector<AgentWindow>* agents) {
+  const std::vector<int> segid_agent = SegidToAgent(world);
+  const int full_ngeom = scene_.ngeom;
+  saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
+  const mjvGLCamera full[2] = {scene_.camera[0], scene_.camera[1]};
+  scene_.flags[mjRND_SEGMENT] = 1;
+  scene_.flags[mjRND_IDCOLOR] = 1;
+  for (const SilhouettePass& pass : passes) {
+    const mjrRect rect = DrawSilhouettePass(pass, full, *agents);
+    CountSilhouettePixels(pass, rect, segid_agent, agents);
+  }
+  scene_.camera[0] = full[0];
+  scene_.camera[1] = full[1];
+  std::copy(saved_geoms_.begin(), saved_geoms_.end(), scene_.geoms);
+  scene_.ngeom = full_ngeom;
+  scene_.flags[mjRND_SEGMENT] = 0;
+  scene_.flags[mjRND_IDCOLOR] = 0;
+}
+
+// The pass's window at 1/scale resolution: a viewport of its size and the frustum of the full
+// cameras `full` narrowed (or widened) to it. mjr_render sets left/right to frustum_center ±
+// half the viewport's aspect × height, so each window pixel is exactly an image pixel (scale 1).
+mjrRect Renderer::DrawSilhouettePass(const SilhouettePass& pass, const mjvGLCamera full[2],
+                                     const std::vector<AgentWindow>& agents) {
+  const int w = viewport_.width, h = viewport_.height;
+  int k = 0;
+  for (int a : pass.agents)
+    for (int i : agents[a].geoms) scene_.geoms[k++] = all_geoms_[i];
+  scene_.ngeom = k;
+  const int s = pass.scale;
+  const PixelBox& win = pass.window;
+  const mjrRect rect{0, 0, (Width(win) + s - 1) / s, (Height(win) + s - 1) / s};
+  for (int e = 0; e < 2; ++e) {
+    const float px = (full[e].frustum_top - full[e].frustum_bottom) / h;  // at near plane
+    const float left = full[e].frustum_center - 0.5f * px * w;
+    mjvGLCamera& cam = scene_.camera[e];
+    cam.frustum_top = full[e].frustum_top - px * win.y0;
+    cam.frustum_bottom = cam.frustum_top - px * s * rect.height;
+    cam.frustum_center = left + px * (win.x0 + 0.5f * s * rect.width);
+  }
+  mjr_render(rect, &scene_, &context_);
+  return rect;
+}
+
+void Renderer::CountSilhouettePixels(const SilhouettePass& pass, const mjrRect& rect,
+                                     const std::vector<int>& segid_agent,
+                                     std::vector<AgentWindow>* agents) {
+  const int w = viewport_.width, h = viewport_.height;
+  const int s = pass.scale;
+  const PixelBox& win = pass.window;
+  mjr_readPixels(rgb_buffer_.data(), nullptr, rect, &context_);
+  for (int jb = 0; jb < rect.height; ++jb) {
+    const int y = win.y0 + (rect.height - 1 - jb) * s;  // image row (OpenGL counts up)
+    const unsigned char* row = rgb_buffer_.data() + 3 * static_cast<size_t>(jb) * rect.width;
+    for (int i = 0; i < rect.width; ++i) {
+      const int a = AgentAt(row + 3 * i, segid_agent);
+      if (a < 0 || !(*agents)[a].needs_pass) continue;
+      const int x = win.x0 + i * s;
+      (*agents)[a].silhouette_px += s * s;
+      if (x >= 0 && x < w && y >= 0 && y < h) (*agents)[a].in_image_px += s * s;
     }
-    scene_.camera[0] = full[0];
-    scene_.camera[1] = full[1];
-    std::copy(saved_geoms_.begin(), saved_geoms_.end(), scene_.geoms);
-    scene_.ngeom = full_ngeom;
-    scene_.flags[mjRND_SEGMENT] = 0;
-    scene_.flags[mjRND_IDCOLOR] = 0;
   }
-  for (int a = 0; a < n_agents; ++a) {
-    sim::AgentTruth& t = truth->agents[a];
-    // Rasterising a window and the full image can differ on a few edge pixels: never let the
-    // silhouette be smaller than what is seen.
-    t.unoccluded_px = static_cast<int>(std::max<int64_t>(in_image[a], visible[a]));
-    t.silhouette_px = static_cast<int>(std::max<int64_t>(silhouette[a], t.unoccluded_px));
-    t.visibility = t.silhouette_px > 0 ? static_cast<double>(visible[a]) / t.silhouette_px : 0.0;
-    t.truncated = straddles[a] || t.silhouette_px > t.unoccluded_px;
-  }
-  timings_.visibility_ms = sw.ElapsedMs();
-  timings_.visibility_passes = static_cast<int>(passes.size());
 }
 
 }  // namespace crowdbench::render

@@ -76,6 +76,22 @@ class Renderer {
   void CullToFrustum(const sim::World& world, const std::vector<mjvGeom>& geoms, double offset_x_m);
   void LineariseDepth(cv::Mat* depth_m) const;
   std::vector<int> SegidToAgent(const sim::World& world) const;
+  // AnnotateVisibility's steps (renderer.cc).
+  struct AgentWindow;
+  struct SilhouettePass;
+  std::vector<AgentWindow> SilhouetteWindows(const sim::World& world, int n_agents) const;
+  void BoundSilhouette(const sim::World& world, const Eigen::Isometry3d& X_CW,
+                       AgentWindow* agent) const;
+  void MarkAgentsNeedingPasses(const cv::Mat& agent_index, const cv::Mat& depth_m,
+                               const std::vector<int>& visible_px,
+                               std::vector<AgentWindow>* agents) const;
+  std::vector<SilhouettePass> PackSilhouettePasses(const std::vector<AgentWindow>& agents) const;
+  void RenderSilhouettePasses(const sim::World& world, const std::vector<SilhouettePass>& passes,
+                              std::vector<AgentWindow>* agents);
+  mjrRect DrawSilhouettePass(const SilhouettePass& pass, const mjvGLCamera full[2],
+                             const std::vector<AgentWindow>& agents);
+  void CountSilhouettePixels(const SilhouettePass& pass, const mjrRect& rect,
+                             const std::vector<int>& segid_agent, std::vector<AgentWindow>* agents);
 
   mjvScene scene_;
   mjrContext context_;
