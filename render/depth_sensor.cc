@@ -365,152 +365,205 @@ void DepthSensor::Apply(const SensorInputs& in, int frame_index, cv::Mat* depth_
   reason->setTo(static_cast<uint8_t>(InvalidReason::kTooFar), *reason);
 }
 
+namespace {
+
+// What the Kinect v1 model reads besides the pixel's own row, for one frame.
+struct KinectV1Frame {
+  const KinectV1Config& k;
+  const Incidence& geo;
+  const cv::Mat& ideal;      // planar depth (m)
+  const cv::Mat& disparity;  // b f / z (px), 0 where nothing was hit
+  const cv::Mat* projector;  // depth seen from the IR projector (null: no shadow)
+  const cv::Mat* reflectance;  // IR reflectance (null: no dark material)
+  const cv::Mat* local_min;  // ideal depth's minimum and maximum around each pixel (null: no edges)
+  const cv::Mat* local_max;
+  cv::Mat* depth_m;
+  cv::Mat* reason;
+  int w, h;
+  float zmin, zmax, jump, sin2_limit, min_return;
+  float bf, inv_bf, step, inv_step;
+  bool reduce;      // the Gaussian is reduced by the lattice's variance
+  bool need_angle;  // the incidence angle is used
+  const float* sigma_d;  // axial σ in disparity below 60° by disparity step (px)
+  int sigma_d_size;
+  const float* depth_of_steps;  // b f / (n · step) (m)
+  int depth_of_steps_size;
+  const float* q12;  // 4096 normal quantiles (axial draws)
+  const float* q8;   // 256 normal quantiles (lateral offsets)
+};
+
+// One image row of the Kinect v1 model: its inputs and outputs.
+struct KinectV1Row {
+  const float *z_in, *d_in, *proj, *refl, *lo, *hi, *cos2;
+  float* z_out;
+  uint8_t* why;
+};
+
+// d = b f / z for the whole image (0 where nothing was hit). The structured-light sensor
+// measures disparity: noise and the lattice live there, and a loop that vectorises converts the
+// image once, so no pixel divides.
+void DisparityImage(const cv::Mat& ideal, float bf, cv::Mat* disparity) {
+  const int w = ideal.cols;
+  disparity->create(ideal.size(), CV_32F);
+  ParallelRows(ideal.rows, [&](int row_begin, int row_end) {
+    for (int r = row_begin; r < row_end; ++r) {
+      const float* z = ideal.ptr<float>(r);
+      float* d = disparity->ptr<float>(r);
+      for (int c = 0; c < w; ++c) d[c] = z[c] > 0.0f ? bf / z[c] : 0.0f;
+    }
+  });
+}
+
+// Why pixel c of a row is invalid before any noise — the first reason that applies, in the order
+// of InvalidReason — or kValid. `chance` gives the draws taken only where a probability is in
+// play (dark ramp, dropout).
+inline InvalidReason KinectV1Invalid(const KinectV1Frame& f, const KinectV1Row& row, int c,
+                                     Rng& chance) {
+  // The projector shadow: a point at depth z seen in column u is lit through projector column
+  // u' = u − b f / z of the same row (pure x offset, same intrinsics), at the same planar depth.
+  // Something nearer there by more than this share of z hides it from the projector.
+  constexpr float kShadowTolerance = 0.02f;
+  const float z0 = row.z_in[c], d0 = row.d_in[c];
+  InvalidReason bad = InvalidReason::kValid;
+  if (!(z0 > 0.0f) || z0 > f.zmax) {
+    bad = InvalidReason::kTooFar;  // nothing hit reads as out of range
+  } else if (z0 < f.zmin) {
+    bad = InvalidReason::kTooNear;
+  } else if (row.proj) {
+    const float u = c - d0;
+    const int c0 = static_cast<int>(u);
+    if (u >= 0 && c0 + 1 < f.w) {
+      const float limit = z0 * (1.0f - kShadowTolerance);
+      const float p0 = row.proj[c0], p1 = row.proj[c0 + 1];
+      if (p0 > 0 && p1 > 0 && p0 < limit && p1 < limit) bad = InvalidReason::kShadow;
+    }
+  }
+  if (bad == InvalidReason::kValid && row.lo &&
+      (row.lo[c] <= 0.0f || z0 - row.lo[c] > f.jump * z0 || row.hi[c] - z0 > f.jump * z0))
+    bad = InvalidReason::kEdge;
+  if (bad == InvalidReason::kValid && f.k.grazing.enabled && row.cos2[c] < f.sin2_limit)
+    bad = InvalidReason::kGrazing;
+  if (bad == InvalidReason::kValid && row.refl) {
+    const float inv_z = d0 * f.inv_bf, ret = row.refl[c] * inv_z * inv_z;
+    if (ret < 2.0f * f.min_return &&
+        (ret <= f.min_return || Unit16(chance.Next()) < (2.0f * f.min_return - ret) / f.min_return))
+      bad = InvalidReason::kDarkMaterial;
+  }
+  if (bad == InvalidReason::kValid && f.k.dropout.enabled &&
+      Unit16(chance.Next()) < f.k.dropout.probability)
+    bad = InvalidReason::kDropout;
+  return bad;
+}
+
+// Nguyen 2012, Eq. 7 (and its θ > 60° term), carried to disparity to first order:
+// σ_d = σ_z d² / (b f). Below 60° from a table by disparity step. With the lattice, the Gaussian
+// is reduced by its variance step²/12 so that the output spreads by σ_z.
+inline float KinectV1DisparitySigma_px(const KinectV1Frame& f, float z, float d, float cos2,
+                                       int angle) {
+  const int i = RoundToInt(d * f.inv_step);
+  if (cos2 >= 0.25f && i < f.sigma_d_size) return f.sigma_d[i];
+  const float dz = z - 0.4f, theta = f.geo.theta[angle], g = kHalfPi - theta;
+  float sz = 0.0012f + 0.0019f * dz * dz;
+  if (cos2 < 0.25f) sz += 0.0001f * theta * theta / (std::sqrt(z) * g * g);
+  float s = sz * d * d * f.inv_bf;
+  if (f.reduce) s = std::sqrt(std::max(0.0f, s * s - f.step * f.step * (1.0f / 12.0f)));
+  return s;
+}
+
+// The depth a valid pixel (r, c) measures, into *z_m: its depth read at a Gaussian pixel offset
+// (lateral noise), axial noise in disparity, disparity on the lattice. `bits`: the pixel's 32
+// noise bits. kValid, or the reason the noise makes it invalid.
+inline InvalidReason KinectV1Measure(const KinectV1Frame& f, int r, int c, float z0, float d0,
+                                     float cos2, uint32_t bits, float* z_m) {
+  const KinectV1Config& k = f.k;
+  const int angle = Incidence::Index(cos2);
+  float z = z0, d = d0;
+  if (k.lateral_noise) {
+    // Nguyen 2012, Eq. 6: the depth comes from a pixel displaced by N(0, σ_L) in u and v.
+    const float sl = f.geo.lateral_px[angle];
+    const int du = RoundOffset(sl * f.q8[(bits >> 12) & 0xFF]);
+    const int dv = RoundOffset(sl * f.q8[(bits >> 20) & 0xFF]);
+    const int cc = std::clamp(c + du, 0, f.w - 1), rr = std::clamp(r + dv, 0, f.h - 1);
+    z = f.ideal.ptr<float>(rr)[cc];
+    d = f.disparity.ptr<float>(rr)[cc];
+    // Read across the silhouette's edge.
+    if (!(z > 0.0f) || z > f.zmax || z < f.zmin) return InvalidReason::kEdge;
+  }
+  if (k.axial_noise) d += KinectV1DisparitySigma_px(f, z, d, cos2, angle) * f.q12[bits & 0xFFF];
+  if (k.quantisation) {
+    // Disparity in whole steps: z = b f / (n · step).
+    const int n = RoundToInt(std::max(d, 0.0f) * f.inv_step);
+    z = n < f.depth_of_steps_size ? f.depth_of_steps[n] : f.bf / (static_cast<float>(n) * f.step);
+  } else if (k.axial_noise) {
+    z = f.bf / d;
+  }
+  // Noise pushed the disparity through zero.
+  if (!(z > 0.0f) || z > 1e6f) return InvalidReason::kTooFar;
+  *z_m = z;
+  return InvalidReason::kValid;
+}
+
+// Row r of the Kinect v1 model. Two streams: one word per two pixels for the noise (12 bits
+// axial, 2 × 8 bits lateral each), and draws taken only where a probability is in play.
+// `cos2_row` is scratch, `zeros` a row of zeros ("nothing there" beyond the image border).
+void KinectV1ApplyRow(const KinectV1Frame& f, uint64_t frame_seed, int r, float* cos2_row,
+                      const float* zeros) {
+  Rng rng(RowSeed(frame_seed, r, 0xD1));
+  Rng chance(RowSeed(frame_seed, r, 0xD3));
+  const KinectV1Row row{f.ideal.ptr<float>(r),
+                        f.disparity.ptr<float>(r),
+                        f.projector ? f.projector->ptr<float>(r) : nullptr,
+                        f.reflectance ? f.reflectance->ptr<float>(r) : nullptr,
+                        f.local_min ? f.local_min->ptr<float>(r) : nullptr,
+                        f.local_max ? f.local_max->ptr<float>(r) : nullptr,
+                        cos2_row,
+                        f.depth_m->ptr<float>(r),
+                        f.reason->ptr<uint8_t>(r)};
+  const float* up = r > 0 ? f.ideal.ptr<float>(r - 1) : zeros;
+  const float* down = r + 1 < f.h ? f.ideal.ptr<float>(r + 1) : zeros;
+  if (f.need_angle) f.geo.Cos2Row(up, row.z_in, down, f.w, (r - f.geo.cy) / f.geo.fy, cos2_row);
+  uint64_t word = 0;
+  for (int c = 0; c < f.w; ++c) {
+    if ((c & 1) == 0) word = rng.Next();
+    const uint32_t bits = static_cast<uint32_t>(c & 1 ? word >> 32 : word);
+    InvalidReason bad = KinectV1Invalid(f, row, c, chance);
+    float z = 0.0f;
+    if (bad == InvalidReason::kValid)
+      bad = KinectV1Measure(f, r, c, row.z_in[c], row.d_in[c], row.cos2[c], bits, &z);
+    row.z_out[c] = bad == InvalidReason::kValid ? z : 0.0f;
+    row.why[c] = static_cast<uint8_t>(bad);
+  }
+}
+
+}  // namespace
+
 void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv::Mat* depth_m,
                                 cv::Mat* reason) const {
   const cv::Mat& ideal = *in.ideal_depth_m;
   const KinectV1Config& k = config_.kinect_v1;
   const int w = ideal.cols, h = ideal.rows;
   const EffectLimits lim = Limits(k.range, k.edge, k.grazing, k.dark_material);
-  const float zmin = lim.zmin, zmax = lim.zmax, jump = lim.jump_ratio;
-  const float sin2_limit = lim.sin2_grazing, min_return = lim.min_return;
   const float bf = static_cast<float>(k.baseline_m * intrinsics_.fx);
-  const float inv_bf = 1.0f / bf;
   const float step = static_cast<float>(k.disparity_step_px);
-  const float inv_step = 1.0f / step;
-  const bool reduce = k.quantisation && k.noise_includes_quantisation;
-  const bool need_angle = k.grazing.enabled || k.axial_noise || k.lateral_noise;
-  const bool dark = k.dark_material.enabled && in.ir_reflectance;
-  const Incidence& geo = *incidence_;
-  const float* sigma_d = sigma_d_by_step_.data();
-  const int sigma_d_size = static_cast<int>(sigma_d_by_step_.size());
-  const float* depth_of_steps = depth_of_steps_.data();
-  const int depth_of_steps_size = static_cast<int>(depth_of_steps_.size());
   if (k.edge.enabled) LocalMinMax(ideal, k.edge.radius_px, &local_min_, &local_max_);
-  const float* q12 = NormalTable12();
-  const float* q8 = CoarseNormalTable();
-  // The structured-light sensor measures disparity d = b f / z: noise and the lattice live there
-  // and the whole image is converted once (a loop that vectorises), so no pixel divides.
-  cv::Mat& disparity = disparity_;  // kept between frames: fresh pages cost more than the loop
-  disparity.create(ideal.size(), CV_32F);
-  ParallelRows(h, [&](int row_begin, int row_end) {
-    for (int r = row_begin; r < row_end; ++r) {
-      const float* z = ideal.ptr<float>(r);
-      float* d = disparity.ptr<float>(r);
-      for (int c = 0; c < w; ++c) d[c] = z[c] > 0.0f ? bf / z[c] : 0.0f;
-    }
-  });
-  // The projector shadow: a point at depth z seen in column u is lit through projector column
-  // u' = u − b f / z of the same row (pure x offset, same intrinsics), at the same planar depth.
-  // Something nearer there by more than this share of z hides it from the projector.
-  constexpr float kShadowTolerance = 0.02f;
-
+  // disparity_ is kept between frames: fresh pages cost more than the loop.
+  DisparityImage(ideal, bf, &disparity_);
+  const KinectV1Frame f{k, *incidence_, ideal, disparity_, in.projector_depth_m,
+                        k.dark_material.enabled ? in.ir_reflectance : nullptr,
+                        k.edge.enabled ? &local_min_ : nullptr,
+                        k.edge.enabled ? &local_max_ : nullptr,
+                        depth_m, reason, w, h,
+                        lim.zmin, lim.zmax, lim.jump_ratio, lim.sin2_grazing, lim.min_return,
+                        bf, 1.0f / bf, step, 1.0f / step,
+                        k.quantisation && k.noise_includes_quantisation,
+                        k.grazing.enabled || k.axial_noise || k.lateral_noise,
+                        sigma_d_by_step_.data(), static_cast<int>(sigma_d_by_step_.size()),
+                        depth_of_steps_.data(), static_cast<int>(depth_of_steps_.size()),
+                        NormalTable12(), CoarseNormalTable()};
   ParallelRows(h, [&](int row_begin, int row_end) {
     std::vector<float> cos2_row(w, 1.0f), zeros(w, 0.0f);
-    for (int v = row_begin; v < row_end; ++v) {
-      const int r = InterleavedRow(v, h);  // the lower rows hold most of the valid pixels
-      // Two streams: one word per two pixels for the noise (12 bits axial, 2 × 8 bits lateral
-      // each), and draws taken only where a probability is in play (dark ramp, dropout).
-      Rng rng(RowSeed(frame_seed, r, 0xD1));
-      Rng chance(RowSeed(frame_seed, r, 0xD3));
-      uint64_t word = 0;
-      const float* z_in = ideal.ptr<float>(r);
-      const float* d_in = disparity.ptr<float>(r);
-      const float* up = r > 0 ? ideal.ptr<float>(r - 1) : zeros.data();
-      const float* down = r + 1 < h ? ideal.ptr<float>(r + 1) : zeros.data();
-      if (need_angle) geo.Cos2Row(up, z_in, down, w, (r - geo.cy) / geo.fy, cos2_row.data());
-      const float* proj = in.projector_depth_m ? in.projector_depth_m->ptr<float>(r) : nullptr;
-      const float* refl = dark ? in.ir_reflectance->ptr<float>(r) : nullptr;
-      const float* lo = k.edge.enabled ? local_min_.ptr<float>(r) : nullptr;
-      const float* hi = k.edge.enabled ? local_max_.ptr<float>(r) : nullptr;
-      float* z_out = depth_m->ptr<float>(r);
-      uint8_t* why = reason->ptr<uint8_t>(r);
-      for (int c = 0; c < w; ++c) {
-        const float z0 = z_in[c], d0 = d_in[c];
-        if ((c & 1) == 0) word = rng.Next();
-        const uint32_t bits = static_cast<uint32_t>(c & 1 ? word >> 32 : word);
-        InvalidReason bad = InvalidReason::kValid;
-        if (!(z0 > 0.0f) || z0 > zmax) {
-          bad = InvalidReason::kTooFar;  // nothing hit reads as out of range
-        } else if (z0 < zmin) {
-          bad = InvalidReason::kTooNear;
-        } else if (proj) {
-          const float u = c - d0;
-          const int c0 = static_cast<int>(u);
-          if (u >= 0 && c0 + 1 < w) {
-            const float limit = z0 * (1.0f - kShadowTolerance);
-            const float p0 = proj[c0], p1 = proj[c0 + 1];
-            if (p0 > 0 && p1 > 0 && p0 < limit && p1 < limit) bad = InvalidReason::kShadow;
-          }
-        }
-        if (bad == InvalidReason::kValid && lo &&
-            (lo[c] <= 0.0f || z0 - lo[c] > jump * z0 || hi[c] - z0 > jump * z0))
-          bad = InvalidReason::kEdge;
-        const float cos2 = cos2_row[c];
-        if (bad == InvalidReason::kValid && k.grazing.enabled && cos2 < sin2_limit)
-          bad = InvalidReason::kGrazing;
-        if (bad == InvalidReason::kValid && refl) {
-          const float inv_z = d0 * inv_bf, ret = refl[c] * inv_z * inv_z;
-          if (ret < 2.0f * min_return &&
-              (ret <= min_return || Unit16(chance.Next()) < (2.0f * min_return - ret) / min_return))
-            bad = InvalidReason::kDarkMaterial;
-        }
-        if (bad == InvalidReason::kValid && k.dropout.enabled &&
-            Unit16(chance.Next()) < k.dropout.probability)
-          bad = InvalidReason::kDropout;
-        if (bad != InvalidReason::kValid) {
-          z_out[c] = 0.0f;
-          why[c] = static_cast<uint8_t>(bad);
-          continue;
-        }
-        const int angle = Incidence::Index(cos2);
-        float z = z0, d = d0;
-        if (k.lateral_noise) {
-          // Nguyen 2012, Eq. 6: the depth comes from a pixel displaced by N(0, σ_L) in u and v.
-          const float sl = geo.lateral_px[angle];
-          const int du = RoundOffset(sl * q8[(bits >> 12) & 0xFF]);
-          const int dv = RoundOffset(sl * q8[(bits >> 20) & 0xFF]);
-          const int cc = std::clamp(c + du, 0, w - 1), rr = std::clamp(r + dv, 0, h - 1);
-          z = ideal.ptr<float>(rr)[cc];
-          d = disparity.ptr<float>(rr)[cc];
-          if (!(z > 0.0f) || z > zmax || z < zmin) {  // read across the silhouette's edge
-            z_out[c] = 0.0f;
-            why[c] = static_cast<uint8_t>(InvalidReason::kEdge);
-            continue;
-          }
-        }
-        if (k.axial_noise) {
-          // Nguyen 2012, Eq. 7 (and its θ > 60° term), carried to disparity to first order:
-          // σ_d = σ_z d² / (b f). Below 60° from a table by disparity step. With the lattice,
-          // the Gaussian is reduced by its variance step²/12 so that the output spreads by σ_z.
-          const int i = RoundToInt(d * inv_step);
-          float s;
-          if (cos2 >= 0.25f && i < sigma_d_size) {
-            s = sigma_d[i];
-          } else {
-            const float dz = z - 0.4f, theta = geo.theta[angle], g = kHalfPi - theta;
-            float sz = 0.0012f + 0.0019f * dz * dz;
-            if (cos2 < 0.25f) sz += 0.0001f * theta * theta / (std::sqrt(z) * g * g);
-            s = sz * d * d * inv_bf;
-            if (reduce) s = std::sqrt(std::max(0.0f, s * s - step * step * (1.0f / 12.0f)));
-          }
-          d += s * q12[bits & 0xFFF];
-        }
-        if (k.quantisation) {
-          // Disparity in whole steps: z = b f / (n · step).
-          const int n = RoundToInt(std::max(d, 0.0f) * inv_step);
-          z = n < depth_of_steps_size ? depth_of_steps[n] : bf / (static_cast<float>(n) * step);
-        } else if (k.axial_noise) {
-          z = bf / d;
-        }
-        if (!(z > 0.0f) || z > 1e6f) {  // noise pushed the disparity through zero
-          z_out[c] = 0.0f;
-          why[c] = static_cast<uint8_t>(InvalidReason::kTooFar);
-          continue;
-        }
-        z_out[c] = z;
-        why[c] = 0;
-      }
-    }
+    for (int v = row_begin; v < row_end; ++v)  // the lower rows hold most of the valid pixels
+      KinectV1ApplyRow(f, frame_seed, InterleavedRow(v, h), cos2_row.data(), zeros.data());
   });
 }
 
