@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "common/error.h"
+#include "common/geometry.h"
 #include "crowds/body.h"
 #include "crowds/spawner.h"
 
@@ -47,17 +48,7 @@ std::string_view GroupEventName(GroupEvent::Type type) {
 // ---------------------------------------------------------------------------------------------
 // Regions
 
-bool Region::Contains(const Eigen::Vector2d& p) const {
-  bool inside = false;  // even-odd ray casting
-  const size_t n = polygon_m.size();
-  for (size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Eigen::Vector2d &a = polygon_m[i], &b = polygon_m[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
-      inside = !inside;
-  }
-  return inside;
-}
+bool Region::Contains(const Eigen::Vector2d& p) const { return PointInPolygon(polygon_m, p); }
 
 double Region::Area_m2() const {
   double twice = 0.0;
@@ -293,9 +284,8 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
 }
 
 void Crowd::CheckTimeSteps() const {
-  const CrowdConfig& c = impl_->config;
-  CB_CHECK_KEY(c.substep_s > 0.0 && c.substep_s <= 0.1, "substep_s", "must lie in (0, 0.1]");
-  CB_CHECK_KEY(c.warmup_s >= 0.0 && c.warmup_s <= 600.0, "warmup_s", "must lie in [0, 600]");
+  // The crowd section's declared ranges (substep_s, warmup_s, the social force parameters).
+  config::ValidateOrThrow(impl_->config);
 }
 
 namespace {

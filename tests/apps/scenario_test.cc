@@ -638,7 +638,7 @@ TEST(ScenarioCrowdTest, GroupNamingAnUnknownAgent) {
                     "groups:\n"
                     "  - {id: 4, agents: [1, 2]}\n"
                     "  - {id: 5, agents: [3, 99]}\n"),
-            "t.yaml:7:5: groups[1]: group 5: no agent has id 99");
+            "t.yaml:7:25: groups[1].agents[1]: group 5: no agent has id 99");
 }
 
 TEST(ScenarioCrowdTest, FlowRegionsMustStayInTheHall) {
