@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "common/error.h"
 #include "crowds/kinds.h"
@@ -21,6 +25,82 @@ Eigen::Vector3f HsvToRgb(double h, double s, double v) {
   const double m = v - c;
   return Eigen::Vector3f(r + m, g + m, b + m);
 }
+
+/// A footprint disc on the floor: centre and radius (m).
+using Disc = std::pair<Eigen::Vector2d, double>;
+
+/// The discs of an agent standing at its first point, facing the second.
+std::vector<Disc> Discs(const AgentSpec& a) {
+  std::vector<Disc> out;
+  Eigen::Vector2d f(1, 0);
+  if (a.path_m.size() > 1 && (a.path_m[1] - a.path_m[0]).norm() > 1e-9)
+    f = (a.path_m[1] - a.path_m[0]).normalized();
+  for (const FootprintDisc& d : Footprint(a.kind, a.height_m))
+    out.emplace_back(a.path_m[0] + d.forward_m * f, d.radius_m);
+  return out;
+}
+
+bool Inside(const std::vector<Disc>& discs, const SpawnerConfig& c) {
+  for (const auto& [q, r] : discs)
+    if ((q.array() - r < c.region_min_m.array()).any() || (q.array() + r > c.region_max_m.array()).any())
+      return false;
+  return true;
+}
+
+/// The footprints placed so far, found by a hash grid of their first points: a candidate disc
+/// is compared with the agents whose first point lies within kNear_m of it only, so a try costs
+/// the neighbours, not the whole crowd (thousands of tries per agent once the region jams).
+class Placed {
+ public:
+  static constexpr double kNear_m = 2.0;
+  static constexpr double kGap_m = 0.02;  ///< Clearance between footprints.
+
+  void Add(const Eigen::Vector2d& first_point, std::vector<Disc> discs) {
+    cells_[Key(Cell(first_point.x()), Cell(first_point.y()))].push_back(discs_.size());
+    first_.push_back(first_point);
+    discs_.push_back(std::move(discs));
+  }
+  /// No disc within kGap_m of a placed one.
+  bool Clear(const std::vector<Disc>& mine) const {
+    for (const auto& [q, r] : mine) {
+      bool hit = false;
+      ForNear(q, [&](size_t j) {
+        for (const auto& [qo, ro] : discs_[j]) hit = hit || (qo - q).norm() < r + ro + kGap_m;
+      });
+      if (hit) return false;
+    }
+    return true;
+  }
+  /// The deepest overlap (clearance included) with a placed disc; 0 when clear.
+  double Overlap(const std::vector<Disc>& mine) const {
+    double worst = 0.0;
+    for (const auto& [q, r] : mine)
+      ForNear(q, [&](size_t j) {
+        for (const auto& [qo, ro] : discs_[j]) worst = std::max(worst, r + ro + kGap_m - (qo - q).norm());
+      });
+    return worst;
+  }
+
+ private:
+  static int64_t Cell(double v) { return static_cast<int64_t>(std::floor(v / kNear_m)); }
+  static int64_t Key(int64_t cx, int64_t cy) { return cx * 1000003 + cy; }
+  /// fn(j) for every placed agent j whose first point lies within kNear_m of q (cells of
+  /// kNear_m: such a point is in q's cell or a neighbouring one).
+  template <typename Fn>
+  void ForNear(const Eigen::Vector2d& q, Fn&& fn) const {
+    const int64_t cx = Cell(q.x()), cy = Cell(q.y());
+    for (int64_t x = cx - 1; x <= cx + 1; ++x)
+      for (int64_t y = cy - 1; y <= cy + 1; ++y) {
+        const auto it = cells_.find(Key(x, y));
+        if (it == cells_.end()) continue;
+        for (const size_t j : it->second)
+          if ((first_[j] - q).norm() <= kNear_m) fn(j);
+      }
+  }
+  std::vector<Eigen::Vector2d> first_;
+  std::vector<std::vector<Disc>> discs_;
+  std::unordered_map<int64_t, std::vector<size_t>> cells_;
+};
 
 }  // namespace
 
@@ -55,6 +135,7 @@ std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& c, uint64_t seed) {
   CB_CHECK(total > 0.0, "spawner.kinds needs a positive weight");
   Rng rng(seed);
   std::vector<AgentSpec> out;
+  Placed placed;
   for (int i = 0; i < c.count; ++i) {
     AgentSpec s;
     s.id = c.first_id + i;
@@ -98,57 +179,25 @@ std::vector<AgentSpec> SpawnAgents(const SpawnerConfig& c, uint64_t seed) {
     }
     if (c.motion == Motion::kSocialForce) {
       // Start on free floor: the first point is redrawn until the footprint (facing the
-      // second point) clears every earlier agent's by 2 cm and lies inside the region.
-      auto discs = [](const AgentSpec& a) {
-        std::vector<std::pair<Eigen::Vector2d, double>> out;
-        Eigen::Vector2d f(1, 0);
-        if (a.path_m.size() > 1 && (a.path_m[1] - a.path_m[0]).norm() > 1e-9)
-          f = (a.path_m[1] - a.path_m[0]).normalized();
-        for (const FootprintDisc& d : Footprint(a.kind, a.height_m))
-          out.emplace_back(a.path_m[0] + d.forward_m * f, d.radius_m);
-        return out;
-      };
-      auto clear = [&](const AgentSpec& a) {
-        for (const auto& [q, r] : discs(a)) {
-          if ((q.array() - r < c.region_min_m.array()).any() || (q.array() + r > c.region_max_m.array()).any())
-            return false;
-          for (const AgentSpec& o : out) {
-            if ((o.path_m[0] - q).norm() > 2.0) continue;
-            for (const auto& [qo, ro] : discs(o))
-              if ((qo - q).norm() < r + ro + 0.02) return false;
-          }
-        }
-        return true;
-      };
-      // Past 2000 tries (random placement jams near 2 persons/m²) it takes the spot with the
-      // least overlap; the crowd pushes such agents apart before the first frame.
-      auto overlap = [&](const AgentSpec& a) {
-        double worst = 0.0;
-        for (const auto& [q, r] : discs(a))
-          for (const AgentSpec& o : out) {
-            if ((o.path_m[0] - q).norm() > 2.0) continue;
-            for (const auto& [qo, ro] : discs(o)) worst = std::max(worst, r + ro + 0.02 - (qo - q).norm());
-          }
-        return worst;
-      };
-      auto inside = [&](const AgentSpec& a) {
-        for (const auto& [q, r] : discs(a))
-          if ((q.array() - r < c.region_min_m.array()).any() || (q.array() + r > c.region_max_m.array()).any())
-            return false;
-        return true;
-      };
+      // second point) clears every earlier agent's by 2 cm and lies inside the region. Past
+      // 2000 tries (random placement jams near 2 persons/m²) it takes the spot with the least
+      // overlap; the crowd pushes such agents apart before the first frame.
       Eigen::Vector2d best = s.path_m[0];
-      double best_overlap = inside(s) ? overlap(s) : 1e9;
-      for (int tries = 0; tries < 2000 && !clear(s); ++tries) {
+      std::vector<Disc> mine = Discs(s);
+      double best_overlap = Inside(mine, c) ? placed.Overlap(mine) : 1e9;
+      for (int tries = 0; tries < 2000 && !(Inside(mine, c) && placed.Clear(mine)); ++tries) {
         s.path_m[0] = point();
-        if (!inside(s)) continue;
-        const double o = overlap(s);
+        mine = Discs(s);
+        if (!Inside(mine, c)) continue;
+        const double o = placed.Overlap(mine);
         if (o < best_overlap) best_overlap = o, best = s.path_m[0];
       }
-      if (!clear(s)) {
+      if (!(Inside(mine, c) && placed.Clear(mine))) {
         CB_CHECK(best_overlap < 1e9, "spawner: the region is too small for agent " << i);
         s.path_m[0] = best;
+        mine = Discs(s);
       }
+      placed.Add(s.path_m[0], std::move(mine));
     }
     out.push_back(std::move(s));
   }
