@@ -13,6 +13,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CROWDBENCH_BUILD_TESTS "Build the unit and scenario tests" ON)
 option(CROWDBENCH_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The checking build (docs/testing.md), in its own build folder:
+option(CROWDBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)
 
 find_package(mujoco REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
