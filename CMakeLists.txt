@@ -13,8 +13,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CROWDBENCH_BUILD_TESTS "Build the unit and scenario tests" ON)
 option(CROWDBENCH_BUILD_BENCH "Build the Google Benchmark programs" ON)
-# The checking build (docs/testing.md), in its own build folder:
+# Checking builds (docs/testing.md), each in its own build folder:
 option(CROWDBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)
+option(CROWDBENCH_FUZZ "Add the scenario parser's libFuzzer target, clang only (scripts/fuzz.sh)" OFF)
 
 find_package(mujoco REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
@@ -52,4 +53,7 @@ if(CROWDBENCH_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(CROWDBENCH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

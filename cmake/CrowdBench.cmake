@@ -27,8 +27,11 @@ function(crowdbench_add_test name)
   endif()
 endfunction()
 
-# Checking builds. They instrument every target of the build folder, so they live in their own
-# (build-asan/); the flags go on the command line after the build type's.
+# Checking builds. Both instrument every target of the build folder, so they live in their own
+# (build-asan/, build-fuzz/); the flags go on the command line after the build type's.
+if(CROWDBENCH_SANITIZE AND CROWDBENCH_FUZZ)
+  message(FATAL_ERROR "CROWDBENCH_SANITIZE and CROWDBENCH_FUZZ want separate build folders")
+endif()
 # Under ASan (__SANITIZE_ADDRESS__) Eigen stops trusting malloc's 16-byte alignment and puts its
 # own offset in front of every aligned block, while the prebuilt PCL frees the blocks it gets
 # from the bench's inline templates with plain free(): a bad-free in
@@ -65,4 +68,15 @@ if(CROWDBENCH_SANITIZE)
   if(CROWDBENCH_EGL_DRIVER AND EXISTS "${CROWDBENCH_EGL_DRIVER}")
     list(APPEND CROWDBENCH_TEST_ENVIRONMENT "LD_PRELOAD=${preload}${CROWDBENCH_EGL_DRIVER}")
   endif()
+endif()
+if(CROWDBENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CROWDBENCH_FUZZ needs clang with libFuzzer (CXX=clang++-16)")
+  endif()
+  # Libraries get the coverage hooks and sanitizers; the fuzz target adds libFuzzer's main.
+  set(CROWDBENCH_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all
+      -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=fuzzer-no-link ${CROWDBENCH_FUZZ_SANITIZERS} -O1 -g
+                      ${CROWDBENCH_CHECK_DEFINES})
+  add_link_options(${CROWDBENCH_FUZZ_SANITIZERS})
 endif()

@@ -17,6 +17,9 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   # tests and benchmarks
   libgtest-dev libbenchmark-dev
+  # the scenario parser's fuzz target (scripts/fuzz.sh): libFuzzer and clang's sanitizer
+  # runtimes; Debian's default clang-14 cannot compile the bench's C++20 (<ranges> of libstdc++ 12)
+  clang-16 libclang-rt-16-dev
 )
 
 missing=()
