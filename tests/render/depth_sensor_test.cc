@@ -130,19 +130,103 @@ TEST(DepthSensorTest, DepthFallsOnDisparityLatticeWithEveryEffectOn) {
   EXPECT_NEAR(s.QuantisationStep(3.0), 0.0263, 0.0005);
 }
 
-// The bound: on a straight-on wall, σ_z at 1–4 m within 15 % of the formula in use
-// (here Nguyen's, which the output matches with quantisation on).
-TEST(DepthSensorTest, AxialSpreadMatchesNguyenWithQuantisation) {
-  DepthSensorConfig c;
-  c.kinect_v1.projector_shadow = false;
+// Kinect v1 depth noise with the disparity lattice, on a plane whose disparity sweeps the lattice.
+//
+// Expectation, from the published model (docs/sensor.md, Kinect v1 items 8–9; facts.md):
+//  - the sensor measures disparity d = b f / z on a lattice of s = 1/8 px (Khoshelham & Elberink
+//    2012), and an error σ_d in disparity is an error σ_z = z² σ_d / (b f) in depth (their error
+//    propagation: σ_z ∝ z²; at 4 m σ_d / d = 0.6 %, so first order is exact to < 0.1 %);
+//  - Nguyen et al. 2012 fitted σ_z(z) = 0.0012 + 0.0019 (z − 0.4)² m to the sensor's quantised
+//    output, so with the lattice on (noise_includes_quantisation, the default) the output must
+//    spread by σ_z itself: the Gaussian is drawn with σ_d² − s²/12 and the rounding adds s²/12;
+//  - with noise_includes_quantisation off the full σ_d is drawn and the output spreads by
+//    √(σ_z² + q²/12), q = s z² / (b f) the depth step.
+// The rounding error adds exactly s²/12 (Sheppard's correction) only when the disparity's phase on
+// the lattice is uniform. A wall straight on has one disparity, so one phase; here the plane is
+// turned 30° about the camera's y axis: 1/z, hence d, is affine in the column, and the pixels
+// within ±5 % of z0 span Δd ≈ 0.1 b f / z0 px = 34 lattice steps at 1 m, 8.6 at 4 m.
+// Each residual is divided by the expected σ at its pixel's own depth; the RMS of the ratios is 1.
+// Without Sheppard's correction the output would spread by √(σ_z² + q²/12) instead: +9.5 % at
+// 1 m, +14 % at 2 m, +13 % at 4 m (measured so: +9.4, +14.3, +13.8, +12.5 % at 1–4 m), so 5 %
+// separates the two. Sampling error: 95 040 residuals per depth (2 frames × 99 columns × 480 rows,
+// independent draws); the standard error of the RMS ratio ≈ 1/√(2N) ≈ 0.23 % (computed below from
+// the residuals' fourth moment and required < 0.5 %, so 5 % is ≥ 10 standard errors); seeds 1–10
+// gave ratios from 0.995 to 1.005 in both tests.
+struct SweptSpread {
+  double ratio = 0;     ///< RMS of residual / expected σ
+  double se = 0;        ///< its standard error
+  int n = 0;
+  double steps = 0;     ///< lattice steps swept by the measured pixels
+};
+
+SweptSpread SpreadOnSweptLattice(const DepthSensorConfig& c, double z0,
+                                 double (*expected_sigma)(const DepthSensorConfig&, double)) {
   DepthSensor s(c, kK);
-  for (double z : {1.0, 2.0, 3.0, 4.0}) {
+  const cv::Mat ideal = TiltedPlane(z0, 30.0 * M_PI / 180.0);
+  const double bf = c.kinect_v1.baseline_m * kK.fx, step = c.kinect_v1.disparity_step_px;
+  double s2 = 0, s4 = 0, d_lo = 1e9, d_hi = 0;
+  int n = 0;
+  for (int frame = 0; frame < 2; ++frame) {
     cv::Mat depth, why;
-    const cv::Mat ideal = Flat(z);
-    s.Apply(ideal, 1, &depth, &why);
-    const double expected = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
-    EXPECT_NEAR(s.AxialSigma(z), expected, 1e-12);
-    EXPECT_NEAR(ResidualSd(depth, ideal), expected, 0.15 * expected) << "z=" << z;
+    s.Apply(ideal, frame, &depth, &why);
+    for (int r = 0; r < ideal.rows; ++r)
+      for (int cc = 0; cc < ideal.cols; ++cc) {
+        const double z = ideal.at<float>(r, cc), m = depth.at<float>(r, cc);
+        if (std::abs(z / z0 - 1.0) > 0.05) continue;
+        EXPECT_GT(m, 0.0) << "z0=" << z0 << " r=" << r << " c=" << cc;  // nothing may drop out
+        if (m <= 0) continue;
+        const double e = (m - z) / expected_sigma(c, z);
+        s2 += e * e, s4 += e * e * e * e, ++n;
+        d_lo = std::min(d_lo, bf / z), d_hi = std::max(d_hi, bf / z);
+      }
+  }
+  SweptSpread out;
+  out.n = n;
+  const double ms = s2 / n, var_ms = (s4 / n - ms * ms) / n;
+  out.ratio = std::sqrt(ms);
+  out.se = 0.5 * std::sqrt(var_ms) / ms * out.ratio;  // δ√x / √x = ½ δx / x
+  out.steps = (d_hi - d_lo) / step;
+  return out;
+}
+
+// Nguyen's σ_z, written out here from the paper (not taken from the code under test).
+double NguyenSigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
+double NguyenOutput(const DepthSensorConfig&, double z) { return NguyenSigma(z); }
+double NguyenPlusLattice(const DepthSensorConfig& c, double z) {
+  const double q = c.kinect_v1.disparity_step_px * z * z / (c.kinect_v1.baseline_m * kK.fx);
+  return std::sqrt(NguyenSigma(z) * NguyenSigma(z) + q * q / 12.0);
+}
+
+// Axial noise and lattice as configured by default; lateral noise off (on a slope it reads a
+// neighbour's depth, a spread no published formula gives: sensor-check's turned walls), no
+// projector image.
+DepthSensorConfig AxialAndLattice() {
+  DepthSensorConfig c;
+  c.kinect_v1.lateral_noise = false;
+  c.kinect_v1.projector_shadow = false;
+  return c;
+}
+
+TEST(DepthSensorTest, AxialSpreadWithTheLatticeIsNguyensSigmaWithin5Percent) {
+  const DepthSensorConfig c = AxialAndLattice();
+  ASSERT_TRUE(c.kinect_v1.quantisation && c.kinect_v1.noise_includes_quantisation);
+  ASSERT_EQ(c.kinect_v1.disparity_step_px, 0.125);
+  for (double z0 : {1.0, 2.0, 3.0, 4.0}) {
+    const SweptSpread m = SpreadOnSweptLattice(c, z0, NguyenOutput);
+    EXPECT_NEAR(m.ratio, 1.0, 0.05) << "z0=" << z0 << " m";
+    EXPECT_LT(m.se, 0.005) << "z0=" << z0;
+    EXPECT_GT(m.steps, 8.0) << "z0=" << z0;  // every phase of the lattice sampled
+    EXPECT_GT(m.n, 80000) << "z0=" << z0;
+  }
+}
+
+TEST(DepthSensorTest, AxialSpreadWithoutTheCorrectionAddsTheLatticeVariance) {
+  DepthSensorConfig c = AxialAndLattice();
+  c.kinect_v1.noise_includes_quantisation = false;
+  for (double z0 : {1.0, 2.0, 3.0, 4.0}) {
+    const SweptSpread m = SpreadOnSweptLattice(c, z0, NguyenPlusLattice);
+    EXPECT_NEAR(m.ratio, 1.0, 0.05) << "z0=" << z0 << " m";
+    EXPECT_LT(m.se, 0.005) << "z0=" << z0;
   }
 }
 
