@@ -1,11 +1,15 @@
 // The Kinect v1 and v2 models on synthetic inputs with known answers: every effect alone, the
-// published noise curves, the lattice, the projector shadow's side and width, determinism.
-// (The same checks on real renders: tests/apps/sensor_check_test.cc.)
+// published noise curves, the lattice, determinism; the projector shadow's side and width on a
+// real render against the scene's geometry. (More checks on real renders:
+// tests/apps/sensor_check_test.cc.)
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <utility>
 
 #include "render/depth_sensor.h"
+#include "render/frame_source.h"
 
 namespace crowdbench::render {
 namespace {
@@ -269,34 +273,91 @@ TEST(DepthSensorTest, AngleTermFollowsIncidence) {
   EXPECT_EQ(s.AxialSigma(2.0, M_PI / 4), s.AxialSigma(2.0, 0.0));  // none below 60°
 }
 
-// A box at 1 m before a wall at 3 m; the projector 7.5 cm to the right sees the box 42.8 px
-// further left. The band must lie left of the box (away from the projector), b f (1/1 − 1/3)
-// ≈ 28.5 px wide.
-TEST(DepthSensorTest, ProjectorShadowLiesAwayFromTheProjectorWithThePredictedWidth) {
-  DepthSensorConfig c = Only(DepthModel::kKinectV1);
-  c.kinect_v1.projector_shadow = true;
-  DepthSensor s(c, kK);
-  const double bf = c.kinect_v1.baseline_m * kK.fx;
-  cv::Mat ideal = Flat(3.0), projector = Flat(3.0);
-  const int x0 = 300, x1 = 380;  // box columns in the camera image
-  ideal(cv::Range(100, 380), cv::Range(x0, x1)).setTo(1.0);
-  const int shift = static_cast<int>(std::lround(bf / 1.0));
-  projector(cv::Range(100, 380), cv::Range(x0 - shift, x1 - shift)).setTo(1.0);
-  SensorInputs in;
-  in.ideal_depth_m = &ideal;
-  in.projector_depth_m = &projector;
-  cv::Mat depth, why;
-  s.Apply(in, 0, &depth, &why);
-  const int row = 240;
-  int left = 0, right = 0;
-  for (int cc = 0; cc < x0; ++cc) left += why.at<uint8_t>(row, cc) == uint8_t(InvalidReason::kShadow);
-  for (int cc = x1; cc < 640; ++cc) right += why.at<uint8_t>(row, cc) == uint8_t(InvalidReason::kShadow);
-  EXPECT_EQ(right, 0);
-  EXPECT_NEAR(left, s.ShadowWidthPx(1.0, 3.0), 1.0);
-  EXPECT_NEAR(s.ShadowWidthPx(1.0, 3.0), bf * (1.0 - 1.0 / 3.0), 1e-9);
-  // The band touches the box.
-  EXPECT_EQ(why.at<uint8_t>(row, x0 - 1), uint8_t(InvalidReason::kShadow));
-  EXPECT_EQ(why.at<uint8_t>(row, x0), 0);
+// The projector shadow on a real render (MuJoCo through EGL, the camera and the projector pass of
+// render::FrameSource, every Kinect v1 effect on): a 0.4 × 0.6 m panel whose front face is at
+// z_near straight ahead of the camera, a wall at z_far behind it. The expected band comes from the
+// scene's geometry alone, by similar triangles, in the camera frame (x right = world −y):
+//  - the panel's image-left edge is at x = −w (w its half width); the camera's ray past it meets
+//    the wall at x = −w z_far / z_near, image column u_edge = cx − f w / z_near;
+//  - the projector sits at x = +b (b = kinect_v1.baseline_m, facts.md); its ray past the same
+//    edge meets the wall at x_lit = b + (−w − b) z_far / z_near, column u_lit = cx + f x_lit / z_far;
+//  - wall points between the two rays are seen but not lit: the band covers the columns in
+//    (u_lit, u_edge), f b (1/z_near − 1/z_far) px wide, left of the panel (away from the
+//    projector); right of the panel the camera's ray is the one blocked first: no shadow.
+// f = (H/2) / tan(fovy/2) from the camera's configured field of view, cx = W/2 − 1/2 (facts.md).
+// Bounds, on every row of the panel's middle half: a pixel shows the wall when its centre lies
+// left of u_edge, so the band's last column is in [u_edge − 1, u_edge]; a wall pixel is shadowed
+// when both projector pixels around its projector column are blocked (docs/sensor.md) and a
+// projector pixel is blocked when its centre is on the panel, which moves the lit end inwards by
+// up to one more pixel: the first column is in [u_lit, u_lit + 2]. A baseline 10 % off moves the
+// 1 m / 3 m band's lit end by 2.9 px.
+TEST(DepthSensorTest, ProjectorShadowOnARenderMatchesSimilarTriangles) {
+  constexpr double kHalfWidth_m = 0.2, kHalfHeight_m = 0.3, kEye_m = 1.5;
+  for (const auto& [z_near, z_far] : {std::pair{1.0, 3.0}, {1.5, 4.0}, {2.0, 2.5}}) {
+    FrameSourceConfig fc;
+    fc.world.hall.min_m = {-2, -12};
+    fc.world.hall.max_m = {12, 12};
+    fc.world.hall.shadows = false;
+    fc.world.camera.position_m = {0, 0};
+    fc.world.camera.height_m = kEye_m;
+    fc.world.camera.yaw_deg = 0;
+    fc.world.camera.pitch_deg = 0;
+    char geoms[512];
+    std::snprintf(geoms, sizeof geoms,
+                  "<geom type=\"box\" pos=\"%g 0 %g\" size=\"0.05 %g %g\" rgba=\"0.7 0.7 0.7 1\" "
+                  "contype=\"0\" conaffinity=\"0\"/>\n"
+                  "<geom type=\"box\" pos=\"%g 0 %g\" size=\"0.05 5 3\" rgba=\"0.7 0.7 0.7 1\" "
+                  "contype=\"0\" conaffinity=\"0\"/>\n",
+                  z_near + 0.05, kEye_m, kHalfWidth_m, kHalfHeight_m, z_far + 0.05, kEye_m);
+    fc.world.extra_worldbody = geoms;
+    fc.visibility = false;  // fc.sensor: the Kinect v1 defaults, projector shadow on
+    FrameSource source(fc);
+    SensorFrame frame;
+    sim::TruthFrame truth;
+    source.Next(&frame, &truth, nullptr, nullptr);
+
+    const sim::CameraMount& cam = fc.world.camera;
+    const double f = 0.5 * cam.height_px / std::tan(0.5 * cam.fovy_deg * M_PI / 180.0);
+    const double cx = 0.5 * cam.width_px - 0.5, cy = 0.5 * cam.height_px - 0.5;
+    const double b = fc.sensor.kinect_v1.baseline_m;
+    const double x_lit = b + (-kHalfWidth_m - b) * z_far / z_near;
+    const double u_edge = cx - f * kHalfWidth_m / z_near, u_lit = cx + f * x_lit / z_far;
+    const double width = u_edge - u_lit;
+    EXPECT_NEAR(width, f * b * (1 / z_near - 1 / z_far), 1e-9);  // the similar triangles, summed
+
+    const uint8_t shadow = static_cast<uint8_t>(InvalidReason::kShadow);
+    const int half_rows = static_cast<int>(0.5 * f * kHalfHeight_m / z_near);
+    int rows = 0, bad_rows = 0, right_side = 0;
+    double first_min = 1e9, first_max = -1e9, last_min = 1e9, last_max = -1e9;
+    for (int r = static_cast<int>(cy) - half_rows; r <= static_cast<int>(cy) + half_rows; ++r) {
+      const uint8_t* why = frame.invalid.ptr<uint8_t>(r);
+      int first = -1, last = -1, count = 0;
+      for (int c = 0; c < frame.invalid.cols; ++c) {
+        if (why[c] != shadow) continue;
+        if (c > cx) {
+          ++right_side;
+          continue;
+        }
+        if (first < 0) first = c;
+        last = c, ++count;
+      }
+      ++rows;
+      // One band, no holes, its ends where the rays put them.
+      if (first < 0 || count != last - first + 1 || first < u_lit || first > u_lit + 2 ||
+          last < u_edge - 1 || last > u_edge)
+        ++bad_rows;
+      first_min = std::min<double>(first_min, first), first_max = std::max<double>(first_max, first);
+      last_min = std::min<double>(last_min, last), last_max = std::max<double>(last_max, last);
+    }
+    char at[200];
+    std::snprintf(at, sizeof at,
+                  "panel %.1f m, wall %.1f m: band expected in (%.2f, %.2f), shadow from column "
+                  "%.0f–%.0f to %.0f–%.0f",
+                  z_near, z_far, u_lit, u_edge, first_min, first_max, last_min, last_max);
+    EXPECT_GT(rows, 40) << at;
+    EXPECT_EQ(bad_rows, 0) << at;
+    EXPECT_EQ(right_side, 0) << at;
+  }
 }
 
 TEST(DepthSensorTest, EdgesAndGrazingAngles) {
