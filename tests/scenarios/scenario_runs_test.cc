@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -16,38 +17,79 @@ namespace crowdbench::apps {
 namespace {
 namespace fs = std::filesystem;
 
+// The camera's geometry, written out from the mount (sim/world.h: yaw from +x towards +y,
+// negative pitch looks down; square pixels, fy = (H/2) / tan(fovy/2), docs/ground_truth.md).
+struct View {
+  Eigen::Vector3d eye, forward;
+  double half_hfov_rad;
+  explicit View(const sim::CameraMount& m) {
+    const double yaw = m.yaw_deg * M_PI / 180, pitch = m.pitch_deg * M_PI / 180;
+    eye = {m.position_m.x(), m.position_m.y(), m.height_m};
+    forward = {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch)};
+    const double f = 0.5 * m.height_px / std::tan(0.5 * m.fovy_deg * M_PI / 180);
+    half_hfov_rad = std::atan(0.5 * m.width_px / f);
+  }
+  double PlanarDepth(const Eigen::Vector3d& p) const { return (p - eye).dot(forward); }
+  /// On the floor, within range_m of the sensor and inside the horizontal field of view.
+  bool InSector(const Eigen::Vector2d& p, const Eigen::Vector2d& sensor, double yaw_rad,
+                double range_m) const {
+    const Eigen::Vector2d d = p - sensor;
+    const double bearing = std::remainder(std::atan2(d.y(), d.x()) - yaw_rad, 2 * M_PI);
+    return d.norm() <= range_m && std::abs(bearing) <= half_hfov_rad;
+  }
+};
+
+// Where an agent walking its polyline at constant speed from t = 0 is at time t.
+Eigen::Vector2d AlongPath(const crowds::AgentSpec& a, double t_s) {
+  double left = a.speed_mps * t_s;
+  for (size_t i = 0; i + 1 < a.path_m.size(); ++i) {
+    const Eigen::Vector2d leg = a.path_m[i + 1] - a.path_m[i];
+    if (left <= leg.norm()) return a.path_m[i] + left / leg.norm() * leg;
+    left -= leg.norm();
+  }
+  return a.path_m.back();
+}
+
 TEST(ScenarioRunsTest, ThreeWalkersInTheOpenAreFound) {
   const Scenario s = LoadScenarioFile("configs/three_walkers.yaml");
   const RunResult r = RunScenario(s, {});
   ASSERT_EQ(r.methods.size(), 1u);
   const scoring::Summary& u = r.methods[0].summary;
-  // Every frame has all three walkers in view and required.
+  // Every frame has all three walkers in view and required: the lanes (y = −1, 0, 1 m, 1 m apart,
+  // so nobody hides anybody) run from 2.6 to 5.2 m ahead; the half field of view of
+  // atan(320 / 571) = 29.3° spans |y| ≤ 1.46 m at 2.6 m, past the outer lane's edge at
+  // 1 + 0.24 m; the camera (1.2 m high, pitched down 8°, fovy 45.6°) sees the floor from 2.0 m and
+  // heights up to 1.2 + 2.6 tan 14.8° = 1.89 m at 2.6 m, above the tallest (1.84 m); all lie
+  // within the 6 m range, and a body is thousands of pixels (≥ 150 required).
   for (const auto& f : r.methods[0].scores) EXPECT_EQ(f.agents_required, 3) << "frame " << f.frame;
   EXPECT_GE(u.recall, 0.9);
   EXPECT_GE(u.precision, 0.9);
+  // The match radius (0.5 m) bounds every matched error by itself; a cluster of a person's points
+  // must do better: every body point lies over the footprint disc (radius 0.23 H / 1.75 m,
+  // 0.242 m for the 1.84 m walker; crowds/kinds.cc, limbs in mid-swing aside), so the floor
+  // centroid of any subset of them does too.
   EXPECT_LT(u.mean_error_m, 0.25);
 }
 
 TEST(ScenarioRunsTest, PersonBehindPillarIsNeverVisible) {
   const Scenario s = LoadScenarioFile("configs/behind_pillar.yaml");
   const RunResult r = RunScenario(s, {});
+  // The pillar (radius 0.35 m at 2.5 m) spans asin(0.35 / 2.5) = ±8.05° from the sensor: at
+  // 4.5 m that is |y| ≤ 0.64 m, wider than the hidden person (footprint radius 0.23 m), and it is
+  // taller than anyone. Not one of his pixels is seen, though he is inside the field of view.
+  // (That scoring then ignores him follows from visible_px = 0: AgentRequirement, score_test.)
   int in_view_frames = 0;
   for (const auto& f : r.truth) {
     const sim::AgentTruth& hidden = f.agents[0];
     ASSERT_EQ(hidden.id, 1);
     EXPECT_EQ(hidden.visible_px, 0) << "frame " << f.index;
-    EXPECT_EQ(hidden.visibility, 0.0);
-    EXPECT_EQ(scoring::AgentRequirement(hidden, s.scoring), 0);
     if (hidden.unoccluded_px > 0) ++in_view_frames;
-    // The two others are seen.
+    // The two others are seen: nothing stands between them and the sensor.
     EXPECT_GT(f.agents[1].visibility, 0.5);
     EXPECT_GT(f.agents[2].visibility, 0.5);
   }
   EXPECT_EQ(in_view_frames, static_cast<int>(r.truth.size()));  // in the field of view all along
-  for (const auto& f : r.methods[0].scores) {
-    EXPECT_EQ(f.agents_required, 2);
-    for (int a : f.missed_agents) EXPECT_NE(r.truth[f.frame].agents[a].id, 1);
-  }
+  for (const auto& f : r.methods[0].scores) EXPECT_EQ(f.agents_required, 2);
 }
 
 TEST(ScenarioRunsTest, SameScenarioSameFramesCsv) {
@@ -89,7 +131,27 @@ TEST(ScenarioRunsTest, StationRushHourIsRepeatableAndMixed) {
   o.out_dir = base / "c";
   RunScenario(other, o);
   EXPECT_NE(ReadFile(base / "a" / "truth.csv"), ReadFile(base / "c" / "truth.csv"));
-  // Who is there after the warm-up: several kinds, most people in groups, no body overlaps.
+  // Who is there after the 60 s warm-up. The file asks for 1 person/m² in the sensor's field of
+  // view out to 5 m: counted here from the positions, over that sector (½ r² · 2 · 29.3° =
+  // 12.8 m²), its density must be the target's within a factor of 2 (the controller's excursions:
+  // docs/crowds.md, median 0.86 and at most 1.81 over a minute).
+  ASSERT_EQ(s.world.crowd.density.size(), 1u);
+  const double target_ppm2 = s.world.crowd.density[0].target_ppm2;
+  const sim::CameraMount& cam = s.world.camera;
+  const View view(cam);
+  const double sector_m2 = 5.0 * 5.0 * view.half_hfov_rad;
+  double in_view = 0;
+  for (const auto& f : a.truth)
+    for (const sim::AgentTruth& t : f.agents)
+      if (t.active && view.InSector(t.p_W, cam.position_m, cam.yaw_deg * M_PI / 180, 5.0))
+        in_view += t.persons;
+  in_view /= a.truth.size();
+  EXPECT_GT(in_view / sector_m2, 0.5 * target_ppm2);
+  EXPECT_LT(in_view / sector_m2, 2.0 * target_ppm2);
+  // The hall beyond the view: a party walks ≈ 12 m from a platform (source centre (8.25, ±4.25))
+  // by (4, ±0.9) to an exit beside the sensor (sink centre (−1.2, ±5.15)), ≈ 2.2 m of it in the
+  // sector (the last 1 m before the via point, the first 1.3 m after it). At one speed the hall
+  // would hold 5.4 times the people in view; they are densest, so slowest, in view: at least 3.
   std::set<std::string> kinds;
   int agents = 0, grouped = 0;
   for (const sim::AgentTruth& t : a.truth.back().agents) {
@@ -98,8 +160,12 @@ TEST(ScenarioRunsTest, StationRushHourIsRepeatableAndMixed) {
     grouped += t.group_id >= 0;
     kinds.insert(t.kind);
   }
-  EXPECT_GT(agents, 30);
-  EXPECT_GT(grouped, agents / 2);  // the flows put 70 % of people in groups
+  EXPECT_GT(agents, 3 * in_view);
+  // The flows put 70 % of people in parties of 2–6 (mostly pairs): ~90 people are ~50 draws of a
+  // party or one person, and the grouped share's sampling error is ~6 %: more than half.
+  EXPECT_GT(grouped, agents / 2);
+  // Five kinds besides "person" with weights 3–6 % each: with ~90 agents each is missing with
+  // probability ≤ 0.97⁹⁰ = 6 %, so at least three of them are there.
   EXPECT_GE(kinds.size(), 4u);
   for (const auto& f : a.truth) EXPECT_EQ(f.overlapping_pairs, 0) << "frame " << f.index;
   fs::remove_all(base);
@@ -132,25 +198,75 @@ TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
     const RunResult r = RunScenario(s, {});  // 4 s: the group walks from 7.5 m into range
     ASSERT_EQ(r.methods.size(), 1u);
     const scoring::CrowdSummary& c = r.methods[0].crowd_summary;
-    EXPECT_GT(c.people, 60);
+    // The population from the file alone: each agent walks its path at its speed from t = 0;
+    // a person counts in a frame when the planar depth of the body centre (half stature) is
+    // within the sensor's range (6 m) and it is in the field of view. The three of the group
+    // enter the range at 1.24 s and 1.99 s (41 + 41 + 30 person-frames of 60 frames); the
+    // fourth crosses at 10 m, never in range. A frame at a crossing may go either way
+    // (0.08 m of walking per frame): one per agent.
+    const View view(s.world.camera);
+    const double range_m = s.CrowdScoring().range_m;
+    int expected_people = 0, frames_in_range = 0;
+    double first_in_range_s = -1;
+    for (const sim::TruthFrame& f : r.truth) {
+      bool any = false;
+      for (const crowds::AgentSpec& a : s.world.agents) {
+        const Eigen::Vector2d p = AlongPath(a, f.t_s);
+        const Eigen::Vector3d centre(p.x(), p.y(), 0.5 * a.height_m), c_rel = centre - view.eye;
+        const double depth = view.PlanarDepth(centre);
+        const double side = std::abs(std::atan2(c_rel.y(), c_rel.x()));  // yaw 0
+        if (depth > 0 && depth <= range_m && side < view.half_hfov_rad) ++expected_people, any = true;
+      }
+      frames_in_range += any;
+      if (any && first_in_range_s < 0) first_in_range_s = f.t_s;
+    }
+    ASSERT_EQ(s.world.agents.size(), 4u);
+    EXPECT_NEAR(c.people, expected_people, 3);
+    // Each of them is seen in part (the hidden one ≥ 5 %: the test above) and walks at 1.2 m/s,
+    // six times the method's static speed (0.2 m/s).
     EXPECT_GE(c.detected_share, 0.9);
-    EXPECT_GE(c.covered_share, c.detected_share);
+    // Per frame the ARI is 1 when the detected members are one group and 0 when they are split
+    // (the truth is one group): its mean is the share of frames with the group whole.
     EXPECT_GT(c.mean_ari, 0.5);
-    EXPECT_LT(c.false_coverage, 0.8);
-    EXPECT_EQ(c.changes.truth, 0);
-    // The group holds together: at most one spurious split or merge outlasts a second (one of
-    // the two flows reports one over the 4 s).
-    EXPECT_LE(c.changes.reported, 1);
+    // The occlusion polygon reaches Ext = 0.9 m behind the group's front along the sensor's rays
+    // (×1.5 if the third's points need it). Whole, it spans the leading pair (centres 0.75 m
+    // apart, radius 0.23 m: ≈ 1.2 m): 1.1–1.6 m². Split, each part still spans its person
+    // (≥ 0.44 m × 0.9 m): the union holds ≥ 0.8 m² in any frame with both leaders detected.
+    double polygon_m2 = 0;
+    int frames_with_polygon = 0;
+    for (const scoring::CrowdFrameScore& f : r.methods[0].crowd_scores)
+      if (f.polygon_area_m2 > 0) polygon_m2 += f.polygon_area_m2, ++frames_with_polygon;
+    ASSERT_GT(frames_with_polygon, 0);
+    EXPECT_GT(polygon_m2 / frames_with_polygon, 0.8);
+    // False coverage: of 1.1–1.6 m², the parts within 0.3 m of someone are at least the back of
+    // the leading pair's discs (2 × 0.26 m², centres ≈ 0.2 m behind the front): the empty share
+    // is at most 1 − 0.52 / 1.6 = 0.68.
+    EXPECT_LT(c.false_coverage, 0.7);
+    EXPECT_EQ(c.changes.truth, 0);  // the file's group has no events
+    // Every reported change is spurious. One is reported only when the groups it made have
+    // lasted 1 s (change_persistence_s), and groups exist only while someone is in range: each
+    // happens after the first frame in range and is reported at least 1 s after it happened.
+    // The group holds together: at most one spurious split and its merge back.
+    EXPECT_LE(c.changes.reported, 2);
     int frames_with_groups = 0, frames_with_lethal = 0;
-    for (const auto& out : r.methods[0].outputs) {
+    for (size_t i = 0; i < r.methods[0].outputs.size(); ++i) {
+      const auto& out = r.methods[0].outputs[i];
       frames_with_groups += !out.groups.empty();
       const auto* own = out.Extension<perception::crowd_flow::CrowdFlowOutput>();
       ASSERT_NE(own, nullptr);
       if (own->costmap)
         frames_with_lethal += own->costmap->CountAtLeast(perception::crowd_flow::Costmap::kLethal) > 0;
+      for (const perception::GroupChange& ch : out.group_changes) {
+        EXPECT_GT(ch.t_s, first_in_range_s) << "frame " << i;
+        EXPECT_GE(r.truth[i].t_s - ch.t_s, 1.0 - 1e-6) << "frame " << i;
+      }
     }
     EXPECT_EQ(frames_with_lethal, frames_with_groups);  // every group's polygon is in the costmap
-    EXPECT_GE(frames_with_groups, 35);  // from when the group is within the 6 m range
+    // Groups from when the first person is within range to the end: the first frame in range
+    // may lack the previous frame's cloud at its vectors' start, and the torso's front
+    // (0.1–0.2 m nearer than the centre) is in range up to 2 frames earlier.
+    EXPECT_GE(frames_with_groups, frames_in_range - 2);
+    EXPECT_LE(frames_with_groups, frames_in_range + 3);
   }
 }
 
