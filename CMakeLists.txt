@@ -38,6 +38,7 @@ include(cmake/CrowdBench.cmake)
 add_subdirectory(common)
 add_subdirectory(scenes)
 add_subdirectory(crowds)
+add_subdirectory(robot)                          # the sensor's carrier and its odometry
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(perception)                     # the seam: frame in, common output, Method

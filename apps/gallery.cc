@@ -44,7 +44,6 @@ sim::WorldConfig GalleryWorld(AgentKind kind, double* advance_s) {
   c.hall.min_m = {-2, -8};
   c.hall.max_m = {14, 8};
   c.hall.wall_height_m = 6.0;  // fills the view above the agent
-  c.camera.position_m = {0, 0};
   c.camera.height_m = 1.2;
   c.camera.yaw_deg = 0;
   c.camera.pitch_deg = -6;

@@ -52,16 +52,55 @@ double HalfFov_rad(const sim::CameraMount& cam) {
                    (0.5 * cam.height_px / std::tan(0.5 * cam.fovy_deg * M_PI / 180.0)));
 }
 
+// The robot's route (dashed), its footprint where it is and a tick for its heading.
+void DrawRobot(const robot::RobotConfig& config, const robot::Pose2& base, const MapFrame& f,
+               cv::Mat* img) {
+  const cv::Scalar colour(150, 80, 20);
+  std::vector<Eigen::Vector2d> route{config.position_m};
+  route.insert(route.end(), config.route_m.begin(), config.route_m.end());
+  if (config.at_end == robot::RouteEnd::kLoop && route.size() > 2) route.push_back(route.front());
+  for (size_t i = 0; i + 1 < route.size(); ++i) {
+    const Eigen::Vector2d a = route[i], b = route[i + 1];
+    const int dashes = std::max(1, static_cast<int>((b - a).norm() / 0.2));
+    for (int k = 0; k < dashes; k += 2) {
+      cv::line(*img, f(a + (b - a) * k / dashes), f(a + (b - a) * (k + 1) / dashes), colour, 1,
+               cv::LINE_AA);
+    }
+  }
+  const robot::Footprint& fp = config.footprint;
+  const Eigen::Rotation2Dd R(base.theta_rad);
+  if (fp.shape == robot::Shape::kDisc) {
+    cv::circle(*img, f(base.p_m), std::max(2, f.Px(fp.radius_m)), colour, 2, cv::LINE_AA);
+  } else {
+    std::vector<cv::Point> box;
+    for (const Eigen::Vector2d& c : {Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1),
+                                    Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, -1)}) {
+      box.push_back(f(base.p_m + R * Eigen::Vector2d(0.5 * fp.length_m * c.x(), 0.5 * fp.width_m * c.y())));
+    }
+    cv::polylines(*img, std::vector<std::vector<cv::Point>>{box}, true, colour, 2, cv::LINE_AA);
+  }
+  cv::line(*img, f(base.p_m), f(base.p_m + R * Eigen::Vector2d(fp.BoundRadius_m() + 0.15, 0)),
+           colour, 2, cv::LINE_AA);
+}
+
 // The part of the hall worth a look: the sensor's field of view and every agent's path, 1 m
 // around them, at most 900 × 700 px.
 MapFrame MapOf(const Scenario& s) {
   const sim::CameraMount& cam = s.world.camera;
-  Eigen::Vector2d lo = cam.position_m, hi = cam.position_m;
+  const robot::RobotConfig& robot = s.world.robot;
+  Eigen::Vector2d lo = robot.position_m, hi = robot.position_m;
   auto add = [&](const Eigen::Vector2d& p) { lo = lo.cwiseMin(p), hi = hi.cwiseMax(p); };
-  const double yaw = cam.yaw_deg * M_PI / 180.0, half = HalfFov_rad(cam);
-  for (int i = 0; i <= 8; ++i) {
-    const double a = yaw - half + 2 * half * i / 8.0;
-    add(cam.position_m + SensorRange_m(s) * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  const double half = HalfFov_rad(cam);
+  std::vector<Eigen::Vector2d> stops{robot.position_m};
+  stops.insert(stops.end(), robot.route_m.begin(), robot.route_m.end());
+  for (const Eigen::Vector2d& stop : stops) {
+    add(stop);
+    if (robot.motion != robot::Motion::kStatic) continue;
+    const double yaw = robot.heading_deg * M_PI / 180.0 + cam.yaw_deg * M_PI / 180.0;
+    for (int i = 0; i <= 8; ++i) {
+      const double a = yaw - half + 2 * half * i / 8.0;
+      add(stop + SensorRange_m(s) * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
   }
   for (const auto& agent : s.world.agents)
     for (const auto& p : agent.path_m) add(p);
@@ -71,8 +110,9 @@ MapFrame MapOf(const Scenario& s) {
   return {lo, hi, std::min(900.0 / size.x(), 700.0 / size.y())};
 }
 
-// Hall, 1 m grid, pillars, and the sensor's field of view out to its range.
-cv::Mat DrawMapBase(const Scenario& s, const MapFrame& f) {
+// Hall, 1 m grid, pillars, the robot's route, the robot where it is and the sensor's field of
+// view from there out to its range.
+cv::Mat DrawMapBase(const Scenario& s, const MapFrame& f, const sim::RobotTruth& robot) {
   const Eigen::Vector2d size = f.max_m - f.min_m;
   cv::Mat img(f.Px(size.y()) + 1, f.Px(size.x()) + 1, CV_8UC3, cv::Scalar(250, 250, 250));
   for (int x = static_cast<int>(std::ceil(f.min_m.x())); x <= f.max_m.x(); ++x)
@@ -87,12 +127,14 @@ cv::Mat DrawMapBase(const Scenario& s, const MapFrame& f) {
                cv::LINE_AA);
   const sim::CameraMount& cam = s.world.camera;
   const double half_fov = HalfFov_rad(cam);
-  const double yaw = cam.yaw_deg * M_PI / 180.0;
+  const robot::Pose2 base{robot.pose_W.p_m, robot.pose_W.theta_rad};
+  const Eigen::Vector2d eye = (base.X_WB() * cam.X_BC()).translation().head<2>();
+  const double yaw = base.theta_rad + cam.yaw_deg * M_PI / 180.0;
   const double range = SensorRange_m(s);
-  std::vector<cv::Point> wedge{f(cam.position_m)};
+  std::vector<cv::Point> wedge{f(eye)};
   for (int i = 0; i <= 24; ++i) {
     const double a = yaw - half_fov + 2 * half_fov * i / 24.0;
-    wedge.push_back(f(cam.position_m + range * Eigen::Vector2d(std::cos(a), std::sin(a))));
+    wedge.push_back(f(eye + range * Eigen::Vector2d(std::cos(a), std::sin(a))));
   }
   cv::Mat shade = img.clone();
   cv::fillPoly(shade, std::vector<std::vector<cv::Point>>{wedge}, cv::Scalar(255, 235, 200),
@@ -100,7 +142,8 @@ cv::Mat DrawMapBase(const Scenario& s, const MapFrame& f) {
   cv::addWeighted(shade, 0.6, img, 0.4, 0, img);
   cv::polylines(img, std::vector<std::vector<cv::Point>>{wedge}, true, cv::Scalar(200, 150, 90),
                 1, cv::LINE_AA);
-  cv::circle(img, f(cam.position_m), 5, cv::Scalar(160, 90, 30), cv::FILLED, cv::LINE_AA);
+  DrawRobot(s.world.robot, base, f, &img);
+  cv::circle(img, f(eye), 4, cv::Scalar(160, 90, 30), cv::FILLED, cv::LINE_AA);
   return img;
 }
 
@@ -159,7 +202,7 @@ cv::Mat DrawOverlay(const render::SensorFrame& frame, const sim::TruthFrame& tru
 cv::Mat DrawTopDown(const Scenario& s, const sim::TruthFrame& truth,
                     const perception::PerceptionOutput* out, const scoring::FrameScore* score) {
   const MapFrame f = MapOf(s);
-  cv::Mat img = DrawMapBase(s, f);
+  cv::Mat img = DrawMapBase(s, f, truth.robot);
   std::vector<bool> missed(truth.agents.size(), false), false_det;
   if (score)
     for (int a : score->missed_agents) missed[a] = true;
@@ -208,7 +251,17 @@ cv::Mat DrawTopDownRun(const Scenario& s, const std::vector<sim::TruthFrame>& tr
                        const std::vector<perception::PerceptionOutput>* outputs,
                        const std::vector<scoring::FrameScore>* scores) {
   const MapFrame f = MapOf(s);
-  cv::Mat img = DrawMapBase(s, f);
+  cv::Mat img = DrawMapBase(s, f, truth.empty() ? sim::RobotTruth{} : truth.back().robot);
+  // The robot's true track (solid) and where its odometry put it (thin, lighter).
+  std::vector<cv::Point> robot_true, robot_odometry;
+  for (const auto& frame : truth) {
+    robot_true.push_back(f(frame.robot.pose_W.p_m));
+    robot_odometry.push_back(f(frame.robot.odometry_W.p_m));
+  }
+  cv::polylines(img, std::vector<std::vector<cv::Point>>{robot_odometry}, false,
+                cv::Scalar(230, 170, 120), 1, cv::LINE_AA);
+  cv::polylines(img, std::vector<std::vector<cv::Point>>{robot_true}, false, cv::Scalar(150, 80, 20),
+                2, cv::LINE_AA);
   // One track per agent id (a pooled body carries several agents one after another).
   std::map<int, std::vector<cv::Point>> tracks;
   for (const auto& frame : truth)
@@ -281,7 +334,7 @@ cv::Mat DrawFlowOverlay(const render::SensorFrame& frame, const perception::Perc
 cv::Mat DrawGroupsTopDown(const Scenario& s, const sim::TruthFrame& truth,
                           const perception::PerceptionOutput& out) {
   const MapFrame f = MapOf(s);
-  cv::Mat img = DrawMapBase(s, f);
+  cv::Mat img = DrawMapBase(s, f, truth.robot);
   const crowd_flow::CrowdFlowOutput& own = CrowdFlowOf(out);
   // The costmap's lethal cells (the occlusion polygons, rasterised) in dark red.
   if (own.costmap) {

@@ -115,6 +115,41 @@ json CrowdJson(const RunResult& run) {
 
 }  // namespace
 
+RobotRun RobotRunOf(const RunResult& run) {
+  RobotRun r;
+  for (const sim::TruthFrame& f : run.truth) {
+    const sim::RobotTruth& t = f.robot;
+    const double position = (t.odometry_W.p_m - t.pose_W.p_m).norm();
+    const double heading = std::abs(robot::WrapAngle_rad(t.odometry_W.theta_rad - t.pose_W.theta_rad));
+    r.max_position_error_m = std::max(r.max_position_error_m, position);
+    r.max_heading_error_deg = std::max(r.max_heading_error_deg, heading * 180.0 / M_PI);
+    r.final_position_error_m = position;
+    r.final_heading_error_deg = heading * 180.0 / M_PI;
+    r.distance_m = t.odometer_m;
+    r.frames_blocked += t.blocked;
+    if (t.clearance_m < r.min_clearance_m) {
+      r.min_clearance_m = t.clearance_m;
+      r.min_clearance_frame = f.index;
+      r.min_clearance_agent_id = t.nearest_agent_id;
+    }
+  }
+  return r;
+}
+
+std::string RobotCsv(const RunResult& run) {
+  std::ostringstream o;
+  o << "frame,t_s,x_m,y_m,heading_rad,odometry_x_m,odometry_y_m,odometry_heading_rad,speed_mps,"
+       "odometer_m,blocked,clearance_m,nearest_agent_id\n";
+  for (const sim::TruthFrame& f : run.truth) {
+    const sim::RobotTruth& t = f.robot;
+    o << Format("%d,%.4f,%.5f,%.5f,%.6f,%.5f,%.5f,%.6f,%.4f,%.4f,%d,%.4f,%d\n", f.index, f.t_s,
+                t.pose_W.p_m.x(), t.pose_W.p_m.y(), t.pose_W.theta_rad, t.odometry_W.p_m.x(),
+                t.odometry_W.p_m.y(), t.odometry_W.theta_rad, t.speed_mps, t.odometer_m,
+                t.blocked ? 1 : 0, t.clearance_m > 1e8 ? -1.0 : t.clearance_m, t.nearest_agent_id);
+  }
+  return o.str();
+}
+
 std::string ReportJson(const RunResult& run) {
   using nlohmann::json;
   const Scenario& s = run.scenario;
@@ -179,6 +214,22 @@ std::string ReportJson(const RunResult& run) {
                        {"agent_frames_in_view_but_hidden", hidden},
                        {"mean_visibility_when_seen", seen ? vis_sum / seen : 0.0}};
   j["crowd"] = CrowdJson(run);
+  const RobotRun robot = RobotRunOf(run);
+  const robot::RobotConfig& rc = s.world.robot;
+  const bool anyone = robot.min_clearance_m < 1e8;
+  j["robot"] = {{"motion", std::string(config::NameOf(robot::kMotionNames, rc.motion))},
+                {"footprint", std::string(config::NameOf(robot::kShapeNames, rc.footprint.shape))},
+                {"distance_m", robot.distance_m},
+                {"frames_blocked", robot.frames_blocked},
+                {"min_clearance_m", anyone ? json(robot.min_clearance_m) : json(nullptr)},
+                {"min_clearance_frame", robot.min_clearance_frame},
+                {"min_clearance_agent_id", robot.min_clearance_agent_id},
+                {"odometry",
+                 {{"noise", rc.odometry.Enabled()},
+                  {"final_position_error_m", robot.final_position_error_m},
+                  {"max_position_error_m", robot.max_position_error_m},
+                  {"final_heading_error_deg", robot.final_heading_error_deg},
+                  {"max_heading_error_deg", robot.max_heading_error_deg}}}};
   json timing = json::object();
   for (const std::string& stage : run.stage_order) {
     auto it = run.stage_ms.find(stage);
@@ -354,6 +405,18 @@ std::string SummaryTable(const RunResult& run) {
       o << (i ? ", " : " ") << reasons[i].second << Format(" %.2f%%", 100 * reasons[i].first);
     o << " of all pixels\n";
   }
+  const RobotRun robot = RobotRunOf(run);
+  o << Format("robot: %s, drove %.1f m", std::string(config::NameOf(robot::kMotionNames, s.world.robot.motion)).c_str(),
+              robot.distance_m);
+  if (robot.frames_blocked > 0) o << Format(", waited for someone in its way in %d frames", robot.frames_blocked);
+  if (robot.min_clearance_m < 1e8)
+    o << Format("; closest person %.2f m from its footprint (agent %d, frame %d)", robot.min_clearance_m,
+                robot.min_clearance_agent_id, robot.min_clearance_frame);
+  if (s.world.robot.odometry.Enabled())
+    o << Format("; odometry off by %.3f m, %.2f deg at the end (max %.3f m, %.2f deg)",
+                robot.final_position_error_m, robot.final_heading_error_deg,
+                robot.max_position_error_m, robot.max_heading_error_deg);
+  o << "\n";
   o << Format("match radius %.2f m; an agent counts when >= %.0f%% visible and >= %d px%s\n",
               s.scoring.match_radius_m, 100 * s.scoring.min_visibility, s.scoring.min_visible_px,
               s.scoring.require_valid_depth ? " with valid depth" : "");

@@ -20,7 +20,20 @@ struct SensorShare {
 };
 SensorShare SensorCostShare(const RunResult& run);
 
+/// The robot over the run: distance, waits, the closest any person came, the odometry's drift.
+struct RobotRun {
+  double distance_m = 0.0;
+  int frames_blocked = 0;
+  double min_clearance_m = 1e9;  ///< 1e9: nobody in the scene
+  int min_clearance_frame = -1, min_clearance_agent_id = -1;
+  double final_position_error_m = 0.0, max_position_error_m = 0.0;
+  double final_heading_error_deg = 0.0, max_heading_error_deg = 0.0;
+};
+RobotRun RobotRunOf(const RunResult& run);
+
 std::string ReportJson(const RunResult& run);
+/// Per frame: the robot's true and odometry poses, speed, distance, waits and clearance.
+std::string RobotCsv(const RunResult& run);
 std::string FramesCsv(const RunResult& run);
 std::string TruthCsv(const RunResult& run);
 std::string GroupEventsCsv(const RunResult& run);

@@ -139,10 +139,31 @@ void RecordSourceTimes(const render::FrameTimings& ft, bool projector, RunResult
   run->visibility_passes.push_back(ft.visibility_passes);
 }
 
+/// The ground truth in the frame the methods work in: the world as the robot's odometry places
+/// it. Methods place what they see through the odometry pose, so a detection on a person lies
+/// on that person's truth mapped the same way; drift is the robot's localisation error, not a
+/// perception error, and report.json gives it apart (docs/robot.md).
+sim::TruthFrame InOdometryFrame(const sim::TruthFrame& truth) {
+  const auto pose = [](const sim::FloorPose& p) { return robot::Pose2{p.p_m, p.theta_rad}.X_WB(); };
+  const Eigen::Isometry3d T = pose(truth.robot.odometry_W) * pose(truth.robot.pose_W).inverse();
+  if (T.isApprox(Eigen::Isometry3d::Identity(), 0.0)) return truth;
+  sim::TruthFrame seen = truth;
+  const double turn = std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+  for (sim::AgentTruth& a : seen.agents) {
+    a.p_W = (T * Eigen::Vector3d(a.p_W.x(), a.p_W.y(), 0.0)).head<2>();
+    a.v_W = T.linear().topLeftCorner<2, 2>() * a.v_W;
+    a.head_W = T * a.head_W;
+    a.centroid_W = T * a.centroid_W;
+    a.heading_rad = robot::WrapAngle_rad(a.heading_rad + turn);
+  }
+  return seen;
+}
+
 /// Every method on the frame, each output scored against the frame's ground truth.
 void PerceiveAndScore(Methods& methods, const render::SensorFrame& frame,
-                      const render::SensorFrame* previous, const sim::TruthFrame& truth,
+                      const render::SensorFrame* previous, const sim::TruthFrame& true_frame,
                       const FrameLoop& loop, RunResult* run) {
+  const sim::TruthFrame truth = InOdometryFrame(true_frame);
   double scoring_ms = 0;
   for (size_t m = 0; m < methods.size(); ++m) {
     MethodRun& method = run->methods[m];
@@ -250,6 +271,7 @@ void WriteResults(const RunResult& run, const fs::path& out) {
   WriteFileAtomic(out / "truth.csv", TruthCsv(run));
   WriteFileAtomic(out / "group_events.csv", GroupEventsCsv(run));
   WriteFileAtomic(out / "crowd.csv", CrowdCsv(run));
+  WriteFileAtomic(out / "robot.csv", RobotCsv(run));
   WriteFileAtomic(out / "detections.csv", DetectionsCsv(run));
   WriteFileAtomic(out / "timings.csv", TimingsCsv(run));
   const bool any = !run.methods.empty();

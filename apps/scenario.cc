@@ -34,6 +34,7 @@ using config::OpenClosed;
 
 std::string XY(const Eigen::Vector2d& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + "]"; }
 
+
 // ---------------------------------------------------------------------------------------------
 // Limits on what a scenario may ask for, checked before any work starts.
 
@@ -55,6 +56,7 @@ constexpr double kMaxMemory_bytes = 8.0 * (1u << 30);
 struct Context {
   const scenes::HallConfig* hall = nullptr;
   const sim::CameraMount* camera = nullptr;
+  const robot::RobotConfig* robot = nullptr;
   const std::vector<crowds::FlowSpec>* flows = nullptr;  ///< Flows read so far.
   const config::YamlDocument* doc = nullptr;             ///< Null unless reading a file.
 };
@@ -87,16 +89,19 @@ std::vector<Eigen::Vector2d> ClipToHall(std::vector<Eigen::Vector2d> poly,
   return poly;
 }
 
-/// The sensor's horizontal field of view on the floor out to `range_m`, clipped to the hall.
-std::vector<Eigen::Vector2d> SensorView(const sim::CameraMount& cam, double range_m,
-                                        const scenes::HallConfig& hall) {
+/// The sensor's horizontal field of view on the floor out to `range_m`, from the robot's start,
+/// clipped to the hall.
+std::vector<Eigen::Vector2d> SensorView(const sim::CameraMount& cam, const robot::RobotConfig& robot,
+                                        double range_m, const scenes::HallConfig& hall) {
   const double half = std::atan(std::tan(0.5 * cam.fovy_deg * M_PI / 180.0) * cam.width_px /
                                 cam.height_px);
-  const double yaw = cam.yaw_deg * M_PI / 180.0;
-  std::vector<Eigen::Vector2d> fan{cam.position_m};
+  const robot::Pose2 start = robot.Start();
+  const Eigen::Vector2d eye = (start.X_WB() * cam.X_BC()).translation().head<2>();
+  const double yaw = start.theta_rad + cam.yaw_deg * M_PI / 180.0;
+  std::vector<Eigen::Vector2d> fan{eye};
   for (int k = 0; k <= 8; ++k) {
     const double a = yaw - half + 2.0 * half * k / 8.0;
-    fan.push_back(cam.position_m + range_m * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    fan.push_back(eye + range_m * Eigen::Vector2d(std::cos(a), std::sin(a)));
   }
   return ClipToHall(std::move(fan), hall);
 }
@@ -139,7 +144,7 @@ struct RegionEntry {
       region.polygon_m = polygon_m;
       a.Check(region.Area_m2() >= 1e-3, "polygon_m", "the polygon has no area");
     } else if (sensor_range_m) {
-      region.polygon_m = SensorView(*context->camera, *sensor_range_m, hall);
+      region.polygon_m = SensorView(*context->camera, *context->robot, *sensor_range_m, hall);
     } else {
       const Eigen::Vector2d lo = min_m.value_or(hall.min_m), hi = max_m.value_or(hall.max_m);
       a.Check(((hi - lo).array() > 0.0).all(), "max_m",
@@ -280,10 +285,30 @@ void SerializeSensor(Archive& a, Scenario* sc, Read* r) {
   }
   config::VisitOptional(a, {"seed", "the noise's own seed, whatever the scenario seed", "the scenario's"},
                         &r->sensor_seed, IntRange{0, 2147483647});
+}
+
+/// The robot, its route clear of the walls and pillars, and the sensor on it inside the hall.
+void SerializeRobot(Archive& a, Scenario* sc, Read* r) {
+  robot::RobotConfig& robot = sc->world.robot;
+  robot.Serialize(a);
   if (!a.Checking()) return;
-  if (const auto problem = sim::MountOutsideHall(cam, sc->world.hall)) {
-    a.Fail(problem->first, problem->second + (a.Given(problem->first) ? "" : " (the default)"));
+  const scenes::HallConfig& hall = sc->world.hall;
+  std::vector<robot::Disc> pillars;
+  for (const scenes::Pillar& p : hall.pillars) pillars.push_back({p.center_m, p.radius_m});
+  if (const auto problem = robot::RouteProblem(robot, hall.min_m, hall.max_m, pillars)) {
+    const auto& [index, message] = *problem;
+    if (index < 0) a.Fail("position_m", message + (a.Given("position_m") ? "" : " (the default)"));
+    a.Fail("route_m", "route_m[" + std::to_string(index) + "] " + message);
   }
+  const auto problem = sim::MountOutsideHall(sc->world.camera, robot.Start(), hall);
+  if (!problem) return;
+  const auto& [key, message] = *problem;
+  if (key.rfind("robot.", 0) == 0) {
+    const std::string own = key.substr(6);
+    a.Fail(own, message + (a.Given(own) ? "" : " (the default)"));
+  }
+  if (r->context.doc && r->context.doc->Gives(key)) r->context.doc->FailAt(key, message);
+  a.FailHere("the sensor (" + key + ") " + message);
 }
 
 /// Explicit ids are unique (an id left out is the list position + 1).
@@ -352,6 +377,7 @@ void SerializeCrowdLists(Archive& a, Scenario* sc, Read* r) {
   }
   r->context.hall = &sc->world.hall;
   r->context.camera = &sc->world.camera;
+  r->context.robot = &sc->world.robot;
   r->context.flows = &crowd.flows;
   FlowList flows(sc, r);
   a.VisitList({"flows", "sources of arriving parties"}, flows);
@@ -387,8 +413,10 @@ void SerializeScenario(Archive& a, Scenario* sc, Read* r) {
   a.Visit({"duration_s", "simulated time"}, &sc->duration_s, OpenClosed(0, 3600));
   a.Visit({"frame_rate_hz", "sensor frames per second"}, &sc->frame_rate_hz, OpenClosed(0, 120));
   config::VisitStruct(a, {"scene", "the hall"}, &sc->world.hall);
-  a.VisitSection({"sensor", "the RGB-D sensor: model, mount, image, noise"},
+  a.VisitSection({"sensor", "the RGB-D sensor: model, mount on the robot, image, noise"},
                  [sc, r](Archive& s) { SerializeSensor(s, sc, r); });
+  a.VisitSection({"robot", "the robot that carries the sensor: footprint, motion, odometry"},
+                 [sc, r](Archive& s) { SerializeRobot(s, sc, r); });
   SerializeAgents(a, sc, r);
   config::VisitStruct(a, {"spawner", "agents placed at random"}, &sc->spawner);
   r->spawner_given = a.Reading() && a.Given("spawner");
@@ -409,11 +437,45 @@ void SerializeScenario(Archive& a, Scenario* sc, Read* r) {
 // ---------------------------------------------------------------------------------------------
 // After reading: what comes from the seed, and the crowd assembled once.
 
+/// The agent the robot guides or follows is one of the file's; no scripted agent's path runs
+/// through a robot that stands still (scripted agents give way to nobody).
+void CheckRobotAgents(const Scenario& sc, const Read& r, const config::YamlDocument& doc) {
+  const robot::RobotConfig& robot = sc.world.robot;
+  if (robot.agent) {
+    bool found = false;
+    for (size_t i = 0; i < r.explicit_agents; ++i) found = found || sc.world.agents[i].id == *robot.agent;
+    if (!found) {
+      doc.FailAt("robot.agent", "no agent of the file has the id " + std::to_string(*robot.agent));
+    }
+  }
+  if (robot.motion != robot::Motion::kStatic) return;
+  const robot::Robot parked(robot);
+  for (size_t i = 0; i < r.explicit_agents; ++i) {
+    const crowds::AgentSpec& a = sc.world.agents[i];
+    if (a.motion != crowds::Motion::kScripted) continue;
+    const double reach = crowds::FootprintBoundRadius(a.kind, a.height_m);
+    for (size_t k = 0; k < a.path_m.size(); ++k) {
+      const Eigen::Vector2d from = a.path_m[k], to = a.path_m[std::min(k + 1, a.path_m.size() - 1)];
+      for (const robot::Disc& d : parked.Discs()) {
+        const double gap = SegmentPointDistance(from, to, d.center_m) - d.radius_m - reach;
+        if (gap >= 0.0) continue;
+        doc.FailAt("agents[" + std::to_string(i) + "].path_m",
+                   "the leg " + XY(from) + " to " + XY(to) + " runs through the robot at " +
+                       XY(robot.position_m) + " (a scripted agent gives way to nobody; route it " +
+                       Num(std::ceil(-gap * 100.0) / 100.0) + " m wider, or make it social_force)");
+      }
+    }
+  }
+}
+
 /// Clothing (drawn from the seed and the id, then what the file fixes) and the spawned agents.
 void Finish(Scenario* sc, const Read& r, const config::YamlDocument& doc) {
   // sensor.seed, when given, fixes the noise whatever the scenario seed.
   if (r.sensor_seed) sc->sensor_seed = static_cast<uint64_t>(*r.sensor_seed);
   sc->sensor.seed = StreamSeed(sc->sensor_seed.value_or(sc->seed), "sensor");
+  const robot::OdometryNoise& odometry = sc->world.robot.odometry;
+  sc->world.odometry_seed = odometry.seed ? *odometry.seed : StreamSeed(sc->seed, "odometry");
+  CheckRobotAgents(*sc, r, doc);
   const uint64_t appearance_seed = StreamSeed(sc->seed, "appearance");
   for (size_t i = 0; i < r.explicit_agents; ++i) {
     crowds::AgentSpec& a = sc->world.agents[i];

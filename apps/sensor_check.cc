@@ -30,7 +30,6 @@ sim::WorldConfig CalibrationWorld(DepthModel model, const std::string& targets) 
   c.hall.max_m = {12, 12};
   c.hall.wall_height_m = 5.0;
   c.hall.shadows = false;
-  c.camera.position_m = {0, 0};
   c.camera.height_m = kCameraHeight_m;
   c.camera.yaw_deg = 0;
   c.camera.pitch_deg = 0;

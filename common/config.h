@@ -176,6 +176,14 @@ void VisitEnum(Archive& a, const Key& k, E* v, Names<E> names) {
   *v = names[index].second;
 }
 
+/// The name of `v` in a table of {name, value} pairs (kKindNames, …); "" when absent.
+template <typename Table, typename E>
+std::string_view NameOf(const Table& names, E v) {
+  for (const auto& [name, value] : names)
+    if (value == v) return name;
+  return {};
+}
+
 /// A zero value of T (Eigen's fixed vectors are left uninitialised by T{}).
 template <typename T>
 T Blank() {

@@ -33,6 +33,16 @@ inline double SignedArea(const Polygon2& polygon) {
   return 0.5 * twice;
 }
 
+/// Distance of `p` from the segment a–b (a point when a = b).
+inline double SegmentPointDistance(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                   const Eigen::Vector2d& p) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  double t = len2 > 0 ? (p - a).dot(ab) / len2 : 0.0;
+  t = t < 0 ? 0 : t > 1 ? 1 : t;
+  return (a + t * ab - p).norm();
+}
+
 /// Strictly inside the axis-aligned box: min < p < max in x and in y (a point on an edge is out).
 inline bool InsideBoxOpen(const Eigen::Vector2d& p, const Eigen::Vector2d& min,
                           const Eigen::Vector2d& max) {

@@ -13,7 +13,6 @@ scene:
     - {center_m: [6.0, -1.5], radius_m: 0.3}
 sensor:
   model: kinect_v1
-  position_m: [0.0, 0.0]
   height_m: 1.2
   pitch_deg: -8.0
 spawner:

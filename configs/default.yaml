@@ -15,11 +15,16 @@ scene:
   pillars:
     - {center_m: [4.0, 0.8], radius_m: 0.3}
 
+robot:                   # carries the sensor; people walk around it (docs/robot.md)
+  position_m: [0.0, 0.0] # footprint centre, world frame
+  heading_deg: 0.0       # 0 faces +x
+  footprint: {shape: disc, radius_m: 0.25}
+  motion: static         # static | route | guide | follow
+
 sensor:
   model: kinect_v1       # kinect_v1 | kinect_v2 | ideal
-  position_m: [0.0, 0.0] # on the floor, world frame
   height_m: 1.2
-  yaw_deg: 0.0           # 0 looks along +x
+  yaw_deg: 0.0           # on the robot: 0 looks along its heading
   pitch_deg: -8.0        # negative looks down
   fovy_deg: 45.6
   kinect_v1:             # every effect on/off with its parameters: docs/sensor.md

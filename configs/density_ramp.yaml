@@ -13,7 +13,6 @@ scene:
 
 sensor:
   model: kinect_v1
-  position_m: [0.0, 0.0]
   height_m: 1.2
   pitch_deg: -8.0
 

@@ -14,7 +14,6 @@ scene:
 
 sensor:
   model: kinect_v1
-  position_m: [0.0, 0.0]
   height_m: 1.1
   yaw_deg: 0.0
   pitch_deg: -6.0

@@ -19,11 +19,14 @@ scene:
     - {center_m: [16.0, 4.5], radius_m: 0.35}
     - {center_m: [16.0, -4.5], radius_m: 0.35}
 
+# The sensor rides on a robot standing by the exits; the crowd walks around it.
+robot:
+  position_m: [0.0, 0.0]
+  footprint: {shape: disc, radius_m: 0.25}
+
 sensor:
   model: kinect_v1
-  position_m: [0.0, 0.0]
   height_m: 1.2
-  yaw_deg: 0.0
   pitch_deg: -8.0
 
 # People step off the two platform stairs (6.5–10 m ahead of the sensor) and walk through the

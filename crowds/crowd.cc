@@ -238,6 +238,17 @@ struct Crowd::Impl {
   double search_radius_m = 3.0;
   std::vector<double> reach_m;  // per agent, this step
   double max_bound_r = 0.3;
+  // The robot's discs at the start and the end of the current Advance, and every obstacle
+  // disc (pillars, then the robot) at the current sub-step.
+  std::vector<CrowdConfig::Circle> robot_from, robot_to;
+  std::vector<CrowdConfig::Circle> obstacles_now;
+  void PlaceRobot(double fraction) {
+    obstacles_now = config.obstacles;
+    for (size_t k = 0; k < robot_from.size(); ++k) {
+      obstacles_now.push_back({robot_from[k].center_m + fraction * (robot_to[k].center_m - robot_from[k].center_m),
+                               robot_from[k].radius_m});
+    }
+  }
 };
 
 namespace {
@@ -270,6 +281,8 @@ Crowd::Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed)
   Impl& m = *impl_;
   m.config = std::move(config);
   CheckTimeSteps();
+  m.robot_from = m.robot_to = m.config.robot;
+  m.PlaceRobot(0.0);
   m.next_arrival_id = m.config.first_arrival_id;
   m.next_flow_group_id = m.config.first_flow_group_id;
   SetUpAgents(seed);
@@ -652,9 +665,18 @@ void Crowd::Advance(double dt_s) {
   const double start = time_s_;
   for (int k = 1; k <= n; ++k) {
     time_s_ = start + k * h;
+    impl_->PlaceRobot(static_cast<double>(k) / n);
     Substep(h);
   }
   time_s_ = start + dt_s;
+  impl_->robot_from = impl_->robot_to;
+}
+
+void Crowd::MoveRobot(std::vector<CrowdConfig::Circle> to) {
+  CB_CHECK(to.size() == impl_->robot_from.size(), "Crowd::MoveRobot: the robot has "
+                                                     << impl_->robot_from.size() << " discs, not "
+                                                     << to.size());
+  impl_->robot_to = std::move(to);
 }
 
 void Crowd::Substep(double h) {
@@ -854,7 +876,7 @@ bool Crowd::PlaceParty(int flow, const std::vector<AgentKind>& kinds, const Regi
         if ((q.array() - r < m.config.walkable_min_m.array()).any() ||
             (q.array() + r > m.config.walkable_max_m.array()).any())
           free = false;
-        for (const auto& o : m.config.obstacles)
+        for (const auto& o : m.obstacles_now)
           if ((q - o.center_m).norm() < o.radius_m + r + kPlacementGap_m) free = false;
         for (size_t j = 0; j < states_.size() && free; ++j) {
           if (!states_[j].active || (states_[j].p_W - q).norm() > r + m.agents[j].bound_r + 0.5)
@@ -1173,7 +1195,7 @@ void Crowd::AddObstacleRepulsion(size_t i, Eigen::Vector2d* f_mps2) const {
     wall(c.walkable_max_m.x() - q.x() - r, {-1, 0});
     wall(q.y() - r - c.walkable_min_m.y(), {0, 1});
     wall(c.walkable_max_m.y() - q.y() - r, {0, -1});
-    for (const auto& o : c.obstacles) {
+    for (const auto& o : impl_->obstacles_now) {
       const Eigen::Vector2d d = q - o.center_m;
       const double dn = d.norm();
       wall(dn - o.radius_m - r, SafeNormal(d, dn));
@@ -1299,7 +1321,7 @@ void Crowd::Project(bool settle) {
         const Eigen::Vector2d hi = m.config.walkable_max_m.array() - r;
         const Eigen::Vector2d clamped = q.cwiseMax(lo).cwiseMin(hi);
         shift += clamped - q;
-        for (const auto& o : m.config.obstacles) {
+        for (const auto& o : m.obstacles_now) {
           const Eigen::Vector2d d = q + shift - o.center_m;
           const double dn = d.norm();
           if (dn < o.radius_m + r) shift += SafeNormal(d, dn) * (o.radius_m + r - dn);

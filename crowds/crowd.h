@@ -169,6 +169,9 @@ struct CrowdConfig {
     double radius_m;
   };
   std::vector<Circle> obstacles;  ///< Pillars.
+  /// The robot's footprint discs at t = 0 (it stands there through the warm-up); people keep
+  /// off them like off a pillar. Crowd::MoveRobot moves them.
+  std::vector<Circle> robot;
   std::vector<GroupSpec> groups;
   std::vector<CrowdEvent> events;
   std::vector<FlowSpec> flows;
@@ -204,6 +207,9 @@ class Crowd final : public MotionModel {
   Crowd(std::vector<AgentSpec> specs, CrowdConfig config, uint64_t seed);
   ~Crowd() override;
   void Advance(double dt_s) override;
+  /// Where the robot's discs (CrowdConfig::robot, same order) are at the end of the next
+  /// Advance; its sub-steps move them there in a straight line.
+  void MoveRobot(std::vector<CrowdConfig::Circle> to);
   double time_s() const override { return time_s_; }
   const std::vector<AgentState>& states() const override { return states_; }
 

@@ -17,7 +17,7 @@ void FrameSource::ImageMotion(const sim::TruthFrame& truth, double exposure_s, c
   // Each agent's pixels move as its centroid's image does during the exposure (its limbs'
   // swing aside); the static scene does not move.
   const Intrinsics& k = renderer_->intrinsics();
-  const Eigen::Isometry3d X_CW = world_->camera().X_WC().inverse();
+  const Eigen::Isometry3d X_CW = world_->X_WC().inverse();
   std::vector<cv::Vec2f> per_agent(truth.agents.size(), cv::Vec2f(0, 0));
   for (size_t a = 0; a < truth.agents.size(); ++a) {
     const sim::AgentTruth& t = truth.agents[a];
@@ -47,7 +47,8 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   frame->index = next_index_;
   frame->t_s = world_->time_s();
   frame->intrinsics = renderer_->intrinsics();
-  frame->X_WC = world_->camera().X_WC();
+  frame->X_WC = world_->OdometryX_WC();
+  frame->X_BC = world_->camera().X_BC();
   renderer_->RenderColorDepth(&frame->bgr, &ideal_depth_);
   const RenderTimings& rt = renderer_->timings();
   t.rgb_ms = rt.rgb_ms;

@@ -78,7 +78,7 @@ void Renderer::CullToFrustum(const sim::World& world, const std::vector<mjvGeom>
   // whose bounding sphere lies wholly outside one side of the view frustum cannot touch a pixel,
   // so dropping it changes no image. (Planes have no bounding radius and always stay.)
   const mjModel* m = world.model();
-  const Eigen::Isometry3d X_CW = world.camera().X_WC().inverse();
+  const Eigen::Isometry3d X_CW = world.X_WC().inverse();
   const double ax = std::atan((0.5 * viewport_.width + 1) / intrinsics_.fx);
   const double ay = std::atan((0.5 * viewport_.height + 1) / intrinsics_.fy);
   const double cx = std::cos(ax), sx = std::sin(ax), cy = std::cos(ay), sy = std::sin(ay);
@@ -328,7 +328,7 @@ std::vector<Renderer::AgentWindow> Renderer::SilhouetteWindows(const sim::World&
     const int a = world.AgentOfGeom(g.objid);
     if (a >= 0) agents[a].geoms.push_back(static_cast<int>(i));
   }
-  const Eigen::Isometry3d X_CW = world.camera().X_WC().inverse();
+  const Eigen::Isometry3d X_CW = world.X_WC().inverse();
   for (AgentWindow& agent : agents) BoundSilhouette(world, X_CW, &agent);
   return agents;
 }

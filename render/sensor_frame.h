@@ -1,7 +1,8 @@
 #pragma once
 // What the sensor delivers for one frame — the only input a perception method gets.
 // Frames: C = optical frame of the depth camera (x right, y down, z forward); W = world (z up).
-// The sensor's pose X_WC is known to the robot (its extrinsic calibration), as on a real platform.
+// The sensor's pose X_WC is what the robot believes: its odometry pose times the extrinsic
+// calibration X_BC, as on a real platform (the true pose stays in the ground truth).
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -20,7 +21,10 @@ struct SensorFrame {
   cv::Mat depth_m;  ///< CV_32F planar depth (m), 0 = invalid.
   cv::Mat invalid;  ///< CV_8U InvalidReason per pixel, 0 = valid.
   Intrinsics intrinsics;
+  /// The sensor in the world as the robot's odometry places it (odometry pose · X_BC).
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  /// The extrinsic calibration: the sensor in the robot's base frame B.
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
   /// Organised (width × height) XYZRGB cloud in C; NaN where depth is invalid.
   pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud;
 };

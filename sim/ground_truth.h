@@ -40,9 +40,28 @@ struct AgentTruth {
   int valid_depth_px = 0;   ///< Visible pixels where the depth sensor gives a valid value.
 };
 
+/// A pose on the floor (m, rad from +x towards +y).
+struct FloorPose {
+  Eigen::Vector2d p_m{0, 0};
+  double theta_rad = 0.0;
+};
+
+/// The robot that carries the sensor.
+struct RobotTruth {
+  FloorPose pose_W;      ///< Its true pose (the renders are made from it).
+  FloorPose odometry_W;  ///< The pose its odometry gives (what perception is told).
+  double speed_mps = 0.0;
+  double odometer_m = 0.0;  ///< Distance driven so far.
+  bool blocked = false;     ///< Waited for someone in its way during the last step.
+  /// Smallest gap between its footprint and any person's (m; negative: overlap), and whose.
+  double clearance_m = 1e9;
+  int nearest_agent_id = -1;
+};
+
 struct TruthFrame {
   int index = 0;
   double t_s = 0.0;
+  RobotTruth robot;
   std::vector<AgentTruth> agents;  ///< One per body (see AgentTruth::active).
   /// Persons per m² in each density-controlled region (scenario order) and its target now.
   std::vector<double> density_ppm2, density_target_ppm2;

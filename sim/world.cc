@@ -22,8 +22,12 @@ constexpr double kFarPlane_m = 60.0;
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr float kSceneIrReflectance = 0.5f;  // hall, pillars, calibration targets
 constexpr float kSkinIrReflectance = 0.55f;  // skin reflects near-IR well whatever its tone
+constexpr double kMastRadius_m = 0.025;
+constexpr double kMastBehind_m = 0.06;    // mast axis behind the optical centre
+/// People farther than this from the robot cannot reach its lane within a frame.
+constexpr double kRobotNeighbourhood_m = 6.0;
 
-// Camera axes in the world: forward, right and up.
+// Camera axes in the robot's base frame: forward, right and up.
 void CameraAxes(const CameraMount& c, Eigen::Vector3d* forward, Eigen::Vector3d* right,
                 Eigen::Vector3d* up) {
   const double yaw = c.yaw_deg * kDegToRad, pitch = c.pitch_deg * kDegToRad;
@@ -33,47 +37,97 @@ void CameraAxes(const CameraMount& c, Eigen::Vector3d* forward, Eigen::Vector3d*
   *up = right->cross(*forward);
 }
 
+std::string XY(const Eigen::Vector2d& v) {
+  return "[" + config::Num(v.x()) + ", " + config::Num(v.y()) + "]";
+}
+
+/// The robot's body: its base, a mast just behind the sensor, and the sensor's camera.
+std::string RobotBodyMjcf(const WorldConfig& c) {
+  const robot::Footprint& fp = c.robot.footprint;
+  const robot::Pose2 start = c.robot.Start();
+  Eigen::Vector3d f, r, u;
+  CameraAxes(c.camera, &f, &r, &u);
+  std::ostringstream x;
+  x.precision(9);
+  x << "<body name=\"robot\" mocap=\"true\" pos=\"" << start.p_m.x() << " " << start.p_m.y()
+    << " 0\" quat=\"" << std::cos(0.5 * start.theta_rad) << " 0 0 " << std::sin(0.5 * start.theta_rad)
+    << "\">\n";
+  const double h = fp.height_m;
+  if (fp.shape == robot::Shape::kDisc) {
+    x << "  <geom name=\"robot_base\" type=\"cylinder\" size=\"" << fp.radius_m << " " << 0.5 * h
+      << "\" pos=\"0 0 " << 0.5 * h << "\" rgba=\"0.3 0.32 0.36 1\"/>\n";
+  } else {
+    x << "  <geom name=\"robot_base\" type=\"box\" size=\"" << 0.5 * fp.length_m << " "
+      << 0.5 * fp.width_m << " " << 0.5 * h << "\" pos=\"0 0 " << 0.5 * h
+      << "\" rgba=\"0.3 0.32 0.36 1\"/>\n";
+  }
+  // The mast stands behind the optical centre (against the viewing direction on the floor),
+  // so that the sensor does not look down its own mast.
+  const double mast_top = c.camera.height_m - 0.05;
+  if (mast_top > h + 0.02) {
+    const Eigen::Vector2d back = -kMastBehind_m * Eigen::Vector2d(f.x(), f.y()).normalized();
+    x << "  <geom name=\"robot_mast\" type=\"cylinder\" size=\"" << kMastRadius_m << " "
+      << 0.5 * (mast_top - h) << "\" pos=\"" << c.camera.forward_m + back.x() << " "
+      << c.camera.left_m + back.y() << " " << 0.5 * (mast_top + h) << "\" rgba=\"0.5 0.5 0.52 1\"/>\n";
+  }
+  x << "  <camera name=\"sensor\" pos=\"" << c.camera.forward_m << " " << c.camera.left_m << " "
+    << c.camera.height_m << "\" xyaxes=\"" << r.x() << " " << r.y() << " " << r.z() << " " << u.x()
+    << " " << u.y() << " " << u.z() << "\" fovy=\"" << c.camera.fovy_deg << "\"/>\n"
+    << "</body>\n";
+  return x.str();
+}
+
 }  // namespace
 
-Eigen::Isometry3d CameraMount::X_WC() const {
+Eigen::Isometry3d CameraMount::X_BC() const {
   Eigen::Vector3d f, r, u;
   CameraAxes(*this, &f, &r, &u);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear().col(0) = r;
   X.linear().col(1) = -u;
   X.linear().col(2) = f;
-  X.translation() = Eigen::Vector3d(position_m.x(), position_m.y(), height_m);
+  X.translation() = Eigen::Vector3d(forward_m, left_m, height_m);
   return X;
 }
 
 std::optional<std::pair<std::string, std::string>> MountOutsideHall(const CameraMount& mount,
+                                                                    const robot::Pose2& base,
                                                                     const scenes::HallConfig& hall) {
-  auto xy = [](const Eigen::Vector2d& v) {
-    return "[" + config::Num(v.x()) + ", " + config::Num(v.y()) + "]";
-  };
-  if (!hall.Inside(mount.position_m)) {
-    return std::pair<std::string, std::string>(
-        "position_m", xy(mount.position_m) + " lies outside the hall " + xy(hall.min_m) + " to " +
-                          xy(hall.max_m));
+  using Problem = std::pair<std::string, std::string>;
+  if (!hall.Inside(base.p_m)) {
+    return Problem("robot.position_m",
+                   XY(base.p_m) + " lies outside the hall " + XY(hall.min_m) + " to " + XY(hall.max_m));
+  }
+  const Eigen::Vector2d eye = (base.X_WB() * mount.X_BC()).translation().head<2>();
+  const std::string offset_key = std::abs(mount.forward_m) >= std::abs(mount.left_m) ? "sensor.forward_m"
+                                                                                     : "sensor.left_m";
+  if (!hall.Inside(eye)) {
+    return Problem(offset_key, "puts the sensor at " + XY(eye) + ", outside the hall " +
+                                   XY(hall.min_m) + " to " + XY(hall.max_m) + " (inside a wall)");
+  }
+  for (const scenes::Pillar& p : hall.pillars) {
+    if ((eye - p.center_m).norm() < p.radius_m) {
+      return Problem(mount.forward_m == 0 && mount.left_m == 0 ? "robot.position_m" : offset_key,
+                     "puts the sensor at " + XY(eye) + ", inside the pillar at " + XY(p.center_m));
+    }
   }
   if (mount.height_m >= hall.wall_height_m) {
-    return std::pair<std::string, std::string>(
-        "height_m", config::Num(mount.height_m) + " is not below the hall's wall_height_m " +
-                        config::Num(hall.wall_height_m));
+    return Problem("sensor.height_m", config::Num(mount.height_m) +
+                                          " is not below the hall's wall_height_m " +
+                                          config::Num(hall.wall_height_m));
   }
   return std::nullopt;
 }
 
 std::string BuildMjcf(const WorldConfig& c) {
   config::ValidateOrThrow(c.camera);
+  config::ValidateOrThrow(c.robot);
   const scenes::MjcfFragments hall = scenes::HallMjcf(c.hall);
-  if (const auto problem = MountOutsideHall(c.camera, c.hall)) {
-    CB_FAIL_KEY("sensor." + problem->first, problem->second);
+  if (const auto problem = MountOutsideHall(c.camera, c.robot.Start(), c.hall)) {
+    CB_FAIL_KEY(problem->first, problem->second);
   }
   const double extent = scenes::HallExtent(c.hall);
   const Eigen::Vector2d mid = 0.5 * (c.hall.min_m + c.hall.max_m);
-  Eigen::Vector3d f, r, u;
-  CameraAxes(c.camera, &f, &r, &u);
   std::ostringstream x;
   x.precision(9);
   x << "<mujoco model=\"crowdbench\">\n"
@@ -97,11 +151,7 @@ std::string BuildMjcf(const WorldConfig& c) {
     << "<asset>\n"
     << hall.assets << crowds::BodyAssetsMjcf() << "</asset>\n"
     << "<worldbody>\n"
-    << hall.worldbody << "<camera name=\"sensor\" pos=\"" << c.camera.position_m.x() << " "
-    << c.camera.position_m.y() << " " << c.camera.height_m << "\" xyaxes=\"" << r.x() << " "
-    << r.y() << " " << r.z() << " " << u.x() << " " << u.y() << " " << u.z() << "\" fovy=\""
-    << c.camera.fovy_deg << "\"/>\n"
-    << c.extra_worldbody;
+    << hall.worldbody << RobotBodyMjcf(c) << c.extra_worldbody;
   for (const crowds::AgentSpec& a : c.agents) x << crowds::AgentBodyMjcf(a);
   x << "</worldbody>\n</mujoco>\n";
   return x.str();
@@ -133,6 +183,13 @@ World::World(const WorldConfig& config) : config_(config) {
   crowd.walkable_max_m = config_.hall.max_m;
   for (const scenes::Pillar& p : config_.hall.pillars)
     crowd.obstacles.push_back({p.center_m, p.radius_m});
+  robot_ = std::make_unique<robot::Robot>(config_.robot);
+  odometry_ = std::make_unique<robot::Odometry>(robot_->pose(), config_.robot.odometry,
+                                                config_.odometry_seed);
+  for (const robot::Disc& d : robot_->Discs()) crowd.robot.push_back({d.center_m, d.radius_m});
+  const int robot_body = mj_name2id(model_, mjOBJ_BODY, "robot");
+  CB_CHECK(robot_body >= 0 && model_->body_mocapid[robot_body] >= 0, "robot body missing");
+  robot_mocap_ = model_->body_mocapid[robot_body];
   crowd_ = std::make_unique<crowds::Crowd>(config_.agents, std::move(crowd), config_.crowd_seed);
   std::unordered_map<int, int> root_agent;  // root body id → agent index
   for (size_t i = 0; i < config_.agents.size(); ++i) {
@@ -191,8 +248,34 @@ World::~World() {
 }
 
 void World::Advance(double dt_s) {
+  // The robot drives first (seeing the people where they are), the crowd then steps around
+  // the robot's path, and the odometry takes the robot's true increment.
+  const robot::Pose2 before = robot_->pose();
+  robot_->Step(dt_s, PeopleNearRobot(), RobotAgentPosition());
+  std::vector<crowds::CrowdConfig::Circle> discs;
+  for (const robot::Disc& d : robot_->Discs()) discs.push_back({d.center_m, d.radius_m});
+  crowd_->MoveRobot(std::move(discs));
   crowd_->Advance(dt_s);
+  odometry_->Integrate(before, robot_->pose());
   WritePoses();
+}
+
+std::vector<robot::Disc> World::PeopleNearRobot() const {
+  std::vector<robot::Disc> people;
+  const auto& states = crowd_->states();
+  for (size_t i = 0; i < states.size(); ++i) {
+    if (!states[i].active || (states[i].p_W - robot_->pose().p_m).norm() > kRobotNeighbourhood_m) continue;
+    for (const auto& [c, r] : crowd_->FootprintDiscs(static_cast<int>(i))) people.push_back({c, r});
+  }
+  return people;
+}
+
+std::optional<Eigen::Vector2d> World::RobotAgentPosition() const {
+  if (!config_.robot.agent) return std::nullopt;
+  for (const crowds::AgentState& s : crowd_->states()) {
+    if (s.active && s.id == *config_.robot.agent) return s.p_W;
+  }
+  return std::nullopt;
 }
 
 void World::WritePoses() {
@@ -215,8 +298,8 @@ void World::WritePoses() {
     if (!s.active) {
       // A pooled body between agents waits far below the floor: outside the view frustum
       // and past the far plane, so no pass draws it.
-      pos[0] = config_.camera.position_m.x();
-      pos[1] = config_.camera.position_m.y();
+      pos[0] = config_.robot.position_m.x();
+      pos[1] = config_.robot.position_m.y();
       pos[2] = -10.0 * kFarPlane_m;
     }
     quat[0] = std::cos(0.5 * s.heading_rad);
@@ -235,6 +318,12 @@ void World::WritePoses() {
         (p.array() + r > config_.hall.max_m.array()).any())
       agents_inside_hall_ = false;
   }
+  const robot::Pose2& base = robot_->pose();
+  mjtNum* robot_pos = data_->mocap_pos + 3 * robot_mocap_;
+  mjtNum* robot_quat = data_->mocap_quat + 4 * robot_mocap_;
+  robot_pos[0] = base.p_m.x(), robot_pos[1] = base.p_m.y(), robot_pos[2] = 0.0;
+  robot_quat[0] = std::cos(0.5 * base.theta_rad), robot_quat[1] = 0.0, robot_quat[2] = 0.0;
+  robot_quat[3] = std::sin(0.5 * base.theta_rad);
   data_->time = crowd_->time_s();
   mj_kinematics(model_, data_);
   mj_camlight(model_, data_);
@@ -261,6 +350,26 @@ void World::Recolour(size_t agent, const crowds::Appearance& look) {
   shown_look_[agent] = look;
 }
 
+RobotTruth World::RobotTruthNow() const {
+  RobotTruth r;
+  r.pose_W = {robot_->pose().p_m, robot_->pose().theta_rad};
+  r.odometry_W = {odometry_->pose().p_m, odometry_->pose().theta_rad};
+  r.speed_mps = robot_->speed_mps();
+  r.odometer_m = robot_->odometer_m();
+  r.blocked = robot_->blocked();
+  const robot::Footprint& fp = config_.robot.footprint;
+  const auto& states = crowd_->states();
+  for (size_t i = 0; i < states.size(); ++i) {
+    if (!states[i].active) continue;
+    for (const auto& [c, radius] : crowd_->FootprintDiscs(static_cast<int>(i))) {
+      const Eigen::Vector2d q = Eigen::Rotation2Dd(-r.pose_W.theta_rad) * (c - r.pose_W.p_m);
+      const double gap = fp.Distance_m(q) - radius;
+      if (gap < r.clearance_m) r.clearance_m = gap, r.nearest_agent_id = states[i].id;
+    }
+  }
+  return r;
+}
+
 float World::GeomIrReflectance(int g) const {
   if (geom_ir_fixed_[g] >= 0.0f) return geom_ir_fixed_[g];
   // Linear luminance of the (sRGB-encoded) colour: a proxy for how dyes reflect near-IR.
@@ -280,7 +389,8 @@ TruthFrame World::Truth(int frame_index) const {
     t.density_ppm2.push_back(crowd_->Density(d.region));
     t.density_target_ppm2.push_back(d.TargetAt(t.t_s));
   }
-  const Eigen::Isometry3d X_CW = config_.camera.X_WC().inverse();
+  t.robot = RobotTruthNow();
+  const Eigen::Isometry3d X_CW = X_WC().inverse();
   const auto& states = crowd_->states();
   for (size_t i = 0; i < states.size(); ++i) {
     const crowds::AgentState& s = states[i];

@@ -19,29 +19,36 @@
 
 #include "crowds/agent.h"
 #include "crowds/crowd.h"
+#include "robot/robot.h"
 #include "scenes/hall.h"
 #include "sim/ground_truth.h"
 
 namespace crowdbench::sim {
 
-/// Where the sensor sits. Yaw 0 looks along +x; pitch < 0 looks down.
+/// Where the sensor sits on the robot: the extrinsic calibration, in the robot's base frame B
+/// (x forward, y left, z up, on the floor under the footprint centre). Yaw 0 looks along the
+/// robot's heading; pitch < 0 looks down. The image's size and field of view come with it.
 struct CameraMount {
-  Eigen::Vector2d position_m{0.0, 0.0};
   double height_m = 1.2;
+  double forward_m = 0.0;
+  double left_m = 0.0;
   double yaw_deg = 0.0;
   double pitch_deg = -10.0;
   double fovy_deg = 45.6;  ///< Kinect v1: fy ≈ 571 px at 480 rows.
   int width_px = 640;
   int height_px = 480;
 
-  /// Pose of the optical frame C (x right, y down, z forward) in the world.
-  Eigen::Isometry3d X_WC() const;
+  /// Pose of the optical frame C (x right, y down, z forward) in the base frame B.
+  Eigen::Isometry3d X_BC() const;
 
   void Serialize(config::Archive& a) {
-    a.Visit({"position_m", "where the sensor stands on the floor"}, &position_m);
     a.Visit({"height_m", "height of the optical centre above the floor"}, &height_m,
             config::OpenClosed(0.05, 5));
-    a.Visit({"yaw_deg", "viewing direction, from +x towards +y"}, &yaw_deg,
+    a.Visit({"forward_m", "optical centre ahead of the robot's footprint centre"}, &forward_m,
+            config::Closed(-2, 2));
+    a.Visit({"left_m", "optical centre left of the robot's footprint centre"}, &left_m,
+            config::Closed(-2, 2));
+    a.Visit({"yaw_deg", "viewing direction, from the robot's heading towards its left"}, &yaw_deg,
             config::Closed(-360, 360));
     a.Visit({"pitch_deg", "tilt; negative looks down"}, &pitch_deg, config::Closed(-89, 89));
     a.Visit({"fovy_deg", "vertical field of view (square pixels, centred principal point)"},
@@ -51,9 +58,11 @@ struct CameraMount {
   }
 };
 
-/// Why the mount does not stand inside the hall below the top of its walls, as (key of the
-/// mount, message), or nullopt when it does.
+/// Why the sensor, mounted on a robot at `base`, does not sit inside the hall below the top of
+/// its walls and outside the pillars, as (key, message; the key is "robot.<key>" or
+/// "sensor.<key>"), or nullopt when it does.
 std::optional<std::pair<std::string, std::string>> MountOutsideHall(const CameraMount& mount,
+                                                                    const robot::Pose2& base,
                                                                     const scenes::HallConfig& hall);
 
 /// Renderer tessellation and sampling, baked into the model's <visual><quality>.
@@ -81,6 +90,9 @@ struct WorldConfig {
   /// from the hall by the World.
   crowds::CrowdConfig crowd;
   uint64_t crowd_seed = 1;
+  /// The robot that carries the sensor; people walk around it.
+  robot::RobotConfig robot;
+  uint64_t odometry_seed = 1;
   CameraMount camera;
   RenderQuality quality;
   /// Extra <worldbody> MJCF (calibration targets in tests and sensor checks).
@@ -100,6 +112,13 @@ class World {
   const std::string& mjcf() const { return mjcf_; }
   int camera_id() const { return camera_id_; }
   const CameraMount& camera() const { return config_.camera; }
+  const robot::Robot& robot() const { return *robot_; }
+  /// The sensor's true pose now (the renders are made from it; ground truth).
+  Eigen::Isometry3d X_WC() const { return robot_->pose().X_WB() * config_.camera.X_BC(); }
+  /// The sensor's pose as the robot believes it: its odometry pose and the extrinsic (all a
+  /// perception method is given).
+  Eigen::Isometry3d OdometryX_WC() const { return odometry_->pose().X_WB() * config_.camera.X_BC(); }
+  const robot::Odometry& odometry() const { return *odometry_; }
   double time_s() const { return crowd_->time_s(); }
 
   /// Advances the crowd by dt_s and updates the model's poses and kinematics.
@@ -128,9 +147,15 @@ class World {
   /// Kinematic ground truth of the current instant (image fields left empty). One row per
   /// body, in spec order; rows of pooled bodies without an agent have active = false.
   TruthFrame Truth(int frame_index) const;
+  /// The robot's part of it.
+  RobotTruth RobotTruthNow() const;
 
  private:
   void WritePoses();
+  /// Footprint discs of the people within reach of the robot, for its safety stop.
+  std::vector<robot::Disc> PeopleNearRobot() const;
+  /// Where the person the robot guides or follows is now (nullopt: none, or not in the scene).
+  std::optional<Eigen::Vector2d> RobotAgentPosition() const;
   void Recolour(size_t agent, const crowds::Appearance& look);
   WorldConfig config_;
   std::string mjcf_;
@@ -138,6 +163,9 @@ class World {
   mjData* data_ = nullptr;
   int camera_id_ = -1;
   std::unique_ptr<crowds::Crowd> crowd_;
+  std::unique_ptr<robot::Robot> robot_;
+  std::unique_ptr<robot::Odometry> odometry_;
+  int robot_mocap_ = -1;
   std::vector<int> agent_mocap_;      // per agent: mocap index
   std::vector<int> agent_qpos_;       // per agent: first qpos address of its joints
   std::vector<int> agent_body_;       // per agent: root body id

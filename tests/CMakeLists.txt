@@ -32,3 +32,4 @@ crowdbench_add_test(output_safety_test SOURCES apps/output_safety_test.cc DEPS c
                     TIMEOUT 300)
 target_compile_definitions(output_safety_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
 add_dependencies(output_safety_test crowdbench)
+crowdbench_add_test(robot_test SOURCES robot/robot_test.cc DEPS crowdbench::robot)

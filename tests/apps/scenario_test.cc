@@ -84,7 +84,9 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
     ExpectSameAgent(a.world.agents[i], b.world.agents[i]);
   }
   const sim::CameraMount &ca = a.world.camera, &cb = b.world.camera;
-  ExpectSameVec(ca.position_m, cb.position_m, "camera.position_m");
+  EXPECT_EQ(ca.forward_m, cb.forward_m);
+  EXPECT_EQ(ca.left_m, cb.left_m);
+  ExpectSameVec(a.world.robot.position_m, b.world.robot.position_m, "robot.position_m");
   EXPECT_EQ(ca.height_m, cb.height_m);
   EXPECT_EQ(ca.yaw_deg, cb.yaw_deg);
   EXPECT_EQ(ca.pitch_deg, cb.pitch_deg);
@@ -204,7 +206,7 @@ TEST(ScenarioTest, FrameCount) {
 TEST(ScenarioTest, UnknownTopLevelKey) {
   EXPECT_EQ(ErrorOf("name: x\nscenee: {}\n"),
             "t.yaml:2:1: scenee: unknown key (allowed: name, seed, duration_s, frame_rate_hz, "
-            "scene, sensor, agents, spawner, groups, events, flows, density, crowd, render, "
+            "scene, sensor, robot, agents, spawner, groups, events, flows, density, crowd, render, "
             "perception, scoring, outputs, ground_truth)");
 }
 
@@ -254,7 +256,7 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("scoring: {min_visibility: 1.5}\n"),
                   "scoring.min_visibility: 1.5 is out of range [0, 1]");
   EXPECT_CONTAINS(ErrorOf("render: {numslices: 2}\n"), "render.numslices: 2 is out of range [4, 64]");
-  EXPECT_CONTAINS(ErrorOf("agents: [{path_m: [[0, 0]], appearance: {skin_rgb: [1, 0.5, 2]}}]\n"),
+  EXPECT_CONTAINS(ErrorOf("agents: [{path_m: [[3, 0]], appearance: {skin_rgb: [1, 0.5, 2]}}]\n"),
                   "agents[0].appearance.skin_rgb[2]: 2 is out of range [0, 1]");
   EXPECT_CONTAINS(ErrorOf("sensor:\n  kinect_v1:\n    range: {min_m: 2, max_m: 1}\n"),
                   "t.yaml:3:30: sensor.kinect_v1.range.max_m: 1 must be greater than min_m");
@@ -272,9 +274,9 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
                   "t.yaml:2:22: agents[0].path_m[1]: [1, 1] repeats the point before it");
   EXPECT_CONTAINS(ErrorOf("agents:\n  - path_m: []\n"), "agents[0].path_m: needs at least one");
   EXPECT_CONTAINS(ErrorOf("agents:\n  - {id: 1}\n"), "t.yaml:2:5: agents[0]: path_m is required");
-  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], end: wrap}\n"),
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[3, 0]], end: wrap}\n"),
                   "agents[0].end: unknown value \"wrap\" (allowed: stop, loop, bounce, leave)");
-  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[0, 0]], kind: robot}\n"),
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[3, 0]], kind: robot}\n"),
                   "agents[0].kind: unknown value \"robot\" (allowed: person, child, standing, wheelchair, push_wheelchair, crutches, walking_frame)");
   EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),
                   "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, kinect_v2, ideal)");
@@ -312,8 +314,8 @@ TEST(ScenarioTest, WrongTypesNameTheExpectedType) {
                   "ground_truth.visibility: expected a boolean (true or false), got 1");
   EXPECT_CONTAINS(ErrorOf("scene:\n  hall: {min_m: [0, 0, 0]}\n"),
                   "scene.hall.min_m: expected [x, y] (a list of 2 numbers), got a list of 3 items");
-  EXPECT_CONTAINS(ErrorOf("sensor: {position_m: 3}\n"),
-                  "sensor.position_m: expected [x, y] (a list of 2 numbers), got 3");
+  EXPECT_CONTAINS(ErrorOf("robot: {position_m: 3}\n"),
+                  "robot.position_m: expected [x, y] (a list of 2 numbers), got 3");
   EXPECT_CONTAINS(ErrorOf("name: [a]\n"), "name: expected a string, got a list");
   EXPECT_CONTAINS(ErrorOf("- 1\n- 2\n"), "t.yaml:1:1: expected a map (keys: name, seed,");
   EXPECT_CONTAINS(ErrorOf("duration_s:\n"), "t.yaml:1:1: duration_s: expected a number, got "
@@ -348,7 +350,7 @@ TEST(ScenarioTest, MissingFile) {
 TEST(ScenarioTest, DuplicateIdsNameBothAgents) {
   const std::string e = ErrorOf(
       "agents:\n"
-      "  - {id: 3, path_m: [[0, 0]]}\n"
+      "  - {id: 3, path_m: [[3, 0]]}\n"
       "  - {id: 4, path_m: [[1, 0]]}\n"
       "  - {id: 3, path_m: [[2, 0]]}\n");
   EXPECT_CONTAINS(e, "t.yaml:4:10: agents[2].id: 3 is already the id of agents[0] (line 2)");
@@ -356,13 +358,13 @@ TEST(ScenarioTest, DuplicateIdsNameBothAgents) {
   // An implicit id (index + 1) collides too.
   const std::string f = ErrorOf(
       "agents:\n"
-      "  - {id: 2, path_m: [[0, 0]]}\n"
+      "  - {id: 2, path_m: [[3, 0]]}\n"
       "  - {path_m: [[1, 0]]}\n");
   EXPECT_CONTAINS(f, "t.yaml:3:5: agents[1].id: 2 (list index + 1, as id is not given) is already "
                      "the id of agents[0] (line 2)");
 
   // Implicit ids are the index + 1.
-  const Scenario s = ParseScenario("agents: [{path_m: [[0, 0]]}, {path_m: [[1, 0]]}]\n", kSource);
+  const Scenario s = ParseScenario("agents: [{path_m: [[3, 0]]}, {path_m: [[1, 0]]}]\n", kSource);
   ASSERT_EQ(s.world.agents.size(), 2u);
   EXPECT_EQ(s.world.agents[0].id, 1);
   EXPECT_EQ(s.world.agents[1].id, 2);
@@ -371,7 +373,7 @@ TEST(ScenarioTest, DuplicateIdsNameBothAgents) {
 std::string SpawnerYaml(int seed) {
   return "seed: " + std::to_string(seed) +
          "\n"
-         "agents: [{id: 5, path_m: [[0, 0]]}]\n"
+         "agents: [{id: 5, path_m: [[3, 0]]}]\n"
          "spawner:\n"
          "  count: 6\n"
          "  region_min_m: [0, -3]\n"
@@ -412,14 +414,14 @@ TEST(ScenarioTest, SpawnerAppendsAgentsDeterministically) {
 TEST(ScenarioTest, SpawnedIdsMustNotCollide) {
   const std::string e = ErrorOf(
       "agents:\n"
-      "  - {id: 102, path_m: [[0, 0]]}\n"
+      "  - {id: 102, path_m: [[3, 0]]}\n"
       "spawner: {count: 6, first_id: 100}\n");
   EXPECT_CONTAINS(e, "t.yaml:3:31: spawner.first_id: spawned ids 100 to 105 include the id 102 of "
                      "agents[0] (line 2)");
   // With first_id left at its default (1000), the spawner section is pointed at.
   const std::string f = ErrorOf(
       "agents:\n"
-      "  - {id: 1001, path_m: [[0, 0]]}\n"
+      "  - {id: 1001, path_m: [[3, 0]]}\n"
       "spawner: {count: 2}\n");
   EXPECT_CONTAINS(f, "t.yaml:3:10: spawner.first_id: spawned ids 1000 to 1001 include the id 1001");
 }
@@ -427,7 +429,7 @@ TEST(ScenarioTest, SpawnedIdsMustNotCollide) {
 TEST(ScenarioTest, AppearanceDependsOnlyOnSeedAndId) {
   const Scenario a = ParseScenario(
       "seed: 21\nagents:\n"
-      "  - {id: 4, path_m: [[0, 0]]}\n"
+      "  - {id: 4, path_m: [[3, 0]]}\n"
       "  - {id: 9, path_m: [[1, 0]]}\n",
       kSource);
   // Same seed and ids, other order, other fields, and an agent in front.
@@ -437,7 +439,7 @@ TEST(ScenarioTest, AppearanceDependsOnlyOnSeedAndId) {
       "  - {id: 9, path_m: [[3, 0], [4, 0]], speed_mps: 2, height_m: 1.5}\n"
       "  - {id: 4, path_m: [[7, 1]], end: loop}\n",
       kSource);
-  const Scenario c = ParseScenario("seed: 22\nagents: [{id: 4, path_m: [[0, 0]]}]\n", kSource);
+  const Scenario c = ParseScenario("seed: 22\nagents: [{id: 4, path_m: [[3, 0]]}]\n", kSource);
   const crowds::Appearance& a4 = a.world.agents[0].appearance;
   const crowds::Appearance& a9 = a.world.agents[1].appearance;
   EXPECT_EQ(a4.shirt_rgb, b.world.agents[2].appearance.shirt_rgb);
@@ -456,7 +458,7 @@ TEST(ScenarioTest, AppearanceDependsOnlyOnSeedAndId) {
   // Given colours replace the drawn ones; colours left out stay as drawn.
   const Scenario d = ParseScenario(
       "seed: 21\nagents:\n"
-      "  - {id: 4, path_m: [[0, 0]], appearance: {shirt_rgb: [1, 0, 0.5]}}\n",
+      "  - {id: 4, path_m: [[3, 0]], appearance: {shirt_rgb: [1, 0, 0.5]}}\n",
       kSource);
   EXPECT_EQ(d.world.agents[0].appearance.shirt_rgb, Eigen::Vector3f(1.0f, 0.0f, 0.5f));
   EXPECT_EQ(d.world.agents[0].appearance.trousers_rgb, expected.trousers_rgb);
@@ -522,14 +524,40 @@ TEST(ScenarioTest, SensorModelsEffectsAndSeed) {
 }
 
 TEST(ScenarioTest, SensorMustStandInsideTheHall) {
-  EXPECT_EQ(ErrorOf("sensor: {position_m: [-5, 0]}\n"),
-            "t.yaml:1:22: sensor.position_m: [-5, 0] lies outside the hall [-2, -8] to [18, 8]");
+  EXPECT_EQ(ErrorOf("robot: {position_m: [-5, 0]}\n"),
+            "t.yaml:1:21: robot.position_m: [-5, 0]: the footprint (radius 0.25 m) leaves the hall "
+            "[-2, -8] to [18, 8]");
   EXPECT_EQ(ErrorOf("sensor: {height_m: 4}\n"),
             "t.yaml:1:20: sensor.height_m: 4 is not below the hall's wall_height_m 3");
   // The default position (0, 0) outside a hall that does not contain it.
   EXPECT_EQ(ErrorOf("scene: {hall: {min_m: [1, 1], max_m: [9, 9]}}\n"),
-            "t.yaml:1:1: sensor.position_m: [0, 0] lies outside the hall [1, 1] to [9, 9] "
-            "(the default)");
+            "t.yaml:1:1: robot.position_m: [0, 0]: the footprint (radius 0.25 m) leaves the hall "
+            "[1, 1] to [9, 9] (the default)");
+}
+
+// Bad robot input: one line each, with file, line and key (docs/robot.md lists the checks).
+TEST(ScenarioTest, RobotInputIsCheckedWithFileLineAndKey) {
+  // The extrinsic puts the camera 1 m ahead of a robot 0.5 m from the wall it faces.
+  EXPECT_EQ(ErrorOf("robot: {position_m: [17.5, 0]}\nsensor: {forward_m: 1.0}\n"),
+            "t.yaml:2:21: sensor.forward_m: puts the sensor at [18.5, 0], outside the hall [-2, -8] "
+            "to [18, 8] (inside a wall)");
+  // Below the floor: the mount's height is out of range.
+  EXPECT_TRUE(Contains(ErrorOf("sensor: {height_m: -0.2}\n"), "t.yaml:1:20: sensor.height_m: -0.2"));
+  // A route through a pillar at (4, 0.8), radius 0.3.
+  EXPECT_EQ(ErrorOf("scene: {pillars: [{center_m: [4, 0.8], radius_m: 0.3}]}\n"
+                    "robot:\n  motion: route\n  route_m: [[8, 1]]\n"),
+            "t.yaml:4:12: robot.route_m: route_m[0] the leg [0, 0] to [8, 1] passes 0.298 m from the "
+            "pillar at [4, 0.8] (radius 0.3 m): the footprint (radius 0.25 m) would hit it");
+  EXPECT_TRUE(Contains(ErrorOf("robot: {odometry: {translation_sd_m: -0.01}}\n"),
+                       "t.yaml:1:38: robot.odometry.translation_sd_m: -0.01"));
+  EXPECT_TRUE(Contains(ErrorOf("robot: {motion: route}\n"),
+                       "robot.route_m: motion route and guide need a route_m"));
+  EXPECT_TRUE(Contains(ErrorOf("robot: {motion: follow, agent: 7}\n"),
+                       "t.yaml:1:32: robot.agent: no agent of the file has the id 7"));
+  // A scripted agent walking through a standing robot.
+  EXPECT_TRUE(Contains(ErrorOf("agents:\n  - {path_m: [[3, 0.1], [-1, 0.1]]}\n"),
+                       "t.yaml:2:14: agents[0].path_m: the leg [3, 0.1] to [-1, 0.1] runs through the robot "
+                       "at [0, 0] (a scripted agent gives way to nobody; route it 0.38 m wider"));
 }
 
 TEST(ScenarioTest, LoopRepeatingItsStartAndPathLikeNamesAreRefused) {

@@ -39,7 +39,7 @@ TEST(SchemaDocTest, BlocksNamingUnknownMapsAreRefused) {
 
 /// The required keys of a list's elements, so that an element holding one more key is read.
 std::map<std::string, std::map<std::string, std::string>> kRequired = {
-    {"agents", {{"path_m", "[[0, 0]]"}}},
+    {"agents", {{"path_m", "[[3, 0]]"}}},
     {"groups", {{"id", "1"}, {"agents", "[1, 2]"}}},
     {"events", {{"time_s", "1"}, {"type", "stop"}, {"agent", "1"}}},
     {"flows", {{"name", "f"}, {"source", "{min_m: [0, 0], max_m: [1, 1]}"}, {"sink", "{min_m: [5, 0], max_m: [6, 1]}"}}},

@@ -41,7 +41,6 @@ sim::WorldConfig OneAgent(AgentKind kind, double height_m, double speed, double 
   sim::WorldConfig c;
   c.hall.min_m = {-2, -10};
   c.hall.max_m = {20, 10};
-  c.camera.position_m = {0, 0};
   c.camera.height_m = 1.2;
   c.camera.pitch_deg = -6;
   AgentSpec a;

@@ -63,6 +63,65 @@ TEST(CrowdTest, HeadOnWalkersPassWithoutContact) {
   EXPECT_EQ(crowd.Overlap().pairs, 0);
 }
 
+// Smallest gap between any active agent's footprint and a disc (negative: overlap).
+double GapToDisc(const Crowd& crowd, const CrowdConfig::Circle& disc) {
+  double gap = 1e9;
+  for (size_t i = 0; i < crowd.states().size(); ++i) {
+    if (!crowd.states()[i].active) continue;
+    for (const auto& [q, r] : crowd.FootprintDiscs(static_cast<int>(i)))
+      gap = std::min(gap, (q - disc.center_m).norm() - r - disc.radius_m);
+  }
+  return gap;
+}
+
+// The robot (a 0.25 m disc) stands in the middle of two streams of 20 walkers each crossing
+// its spot in opposite directions. People keep off it like off a pillar: the obstacle potential
+// U⁰ exp(−d/R) with U⁰ = 10 m²/s², R = 0.2 m pushes a walker at 1.3 m/s off within a few
+// centimetres (½v² = 0.85 m²/s² of kinetic energy equals U⁰·exp(−d/R) at d = 0.49 m), so nobody
+// should come within 5 cm of its footprint.
+TEST(CrowdTest, PeopleWalkAroundTheRobot) {
+  std::vector<AgentSpec> specs;
+  for (int k = 0; k < 20; ++k) {
+    const double y = -0.6 + 0.06 * k;
+    specs.push_back(Social(1 + k, {{-6.0 - 0.8 * k, y}, {8.0, y}}));
+    specs.push_back(Social(101 + k, {{6.0 + 0.8 * k, -y}, {-8.0, -y}}));
+  }
+  CrowdConfig config;
+  config.walkable_min_m = {-30, -4};
+  config.walkable_max_m = {30, 4};
+  const CrowdConfig::Circle robot{{0.0, 0.0}, 0.25};
+  config.robot = {robot};
+  Crowd crowd(specs, config, 3);
+  double min_gap = 1e9;
+  int crossed = 0;
+  for (int k = 0; k < 300; ++k) {
+    crowd.Advance(0.1);
+    min_gap = std::min(min_gap, GapToDisc(crowd, robot));
+  }
+  for (const AgentState& st : crowd.states()) crossed += std::abs(st.p_W.x()) > 1.0 && st.p_W.x() * (st.id < 100 ? 1 : -1) > 0;
+  EXPECT_GT(min_gap, 0.05);
+  EXPECT_GE(crossed, 36) << "the robot should be an obstacle, not a wall";
+}
+
+// A robot driving at 0.6 m/s straight through a standing group: MoveRobot moves its disc, and
+// the contact projection keeps every footprint out of it (the people give way).
+TEST(CrowdTest, AMovingRobotPushesNobodyIntoItsFootprint) {
+  std::vector<AgentSpec> specs;
+  for (int k = 0; k < 6; ++k) specs.push_back(Social(1 + k, {{2.0 + 0.6 * (k % 3), -0.3 + 0.6 * (k / 3)}}));
+  CrowdConfig config;
+  CrowdConfig::Circle robot{{0.0, 0.0}, 0.25};
+  config.robot = {robot};
+  Crowd crowd(specs, config, 5);
+  double min_gap = 1e9;
+  for (int k = 0; k < 120; ++k) {
+    robot.center_m.x() += 0.6 / 15.0;
+    crowd.MoveRobot({robot});
+    crowd.Advance(1.0 / 15.0);
+    min_gap = std::min(min_gap, GapToDisc(crowd, robot));
+  }
+  EXPECT_GT(min_gap, -1e-3);
+}
+
 TEST(CrowdTest, WallKeepsWalkerOff) {
   CrowdConfig config;
   config.walkable_min_m = {-1, -1.5};

@@ -298,7 +298,6 @@ TEST(DepthSensorTest, ProjectorShadowOnARenderMatchesSimilarTriangles) {
     fc.world.hall.min_m = {-2, -12};
     fc.world.hall.max_m = {12, 12};
     fc.world.hall.shadows = false;
-    fc.world.camera.position_m = {0, 0};
     fc.world.camera.height_m = kEye_m;
     fc.world.camera.yaw_deg = 0;
     fc.world.camera.pitch_deg = 0;

@@ -27,7 +27,6 @@ class RendererTest : public ::testing::Test {
     sim::WorldConfig c;
     c.hall.min_m = {-2, -10};
     c.hall.max_m = {20, 10};
-    c.camera.position_m = {0, 0};
     c.camera.height_m = 1.2;
     c.camera.pitch_deg = 0;
     c.camera.yaw_deg = 0;
@@ -66,15 +65,25 @@ TEST_F(RendererTest, BoxFaceDepthIsMetricPlanarZ) {
 }
 
 TEST_F(RendererTest, KnownPointProjectsToExpectedPixel) {
+  // The last two put the sensor on a turned robot, off its centre: the image must follow the
+  // robot's pose composed with the extrinsic.
   struct Case {
     double yaw_deg, pitch_deg;
     Eigen::Vector3d p_W;
+    double robot_heading_deg = 0, forward_m = 0, left_m = 0;
+    Eigen::Vector2d robot_m{0, 0};
   };
   for (const Case& k : {Case{0, 0, {3.0, 0.4, 1.5}}, Case{0, -15, {2.5, -0.6, 0.6}},
-                        Case{20, -10, {3.0, 1.5, 1.0}}, Case{-30, 5, {2.0, -1.5, 1.6}}}) {
+                        Case{20, -10, {3.0, 1.5, 1.0}}, Case{-30, 5, {2.0, -1.5, 1.6}},
+                        Case{-20, -5, {3.5, 1.0, 1.2}, 35, 0.15, -0.1, {1.0, -0.5}},
+                        Case{10, 0, {-1.0, -6.0, 1.4}, -100, 0.2, 0.05, {0.5, 0.5}}}) {
     sim::WorldConfig c = OpenHall();
     c.camera.yaw_deg = k.yaw_deg;
     c.camera.pitch_deg = k.pitch_deg;
+    c.camera.forward_m = k.forward_m;
+    c.camera.left_m = k.left_m;
+    c.robot.position_m = k.robot_m;
+    c.robot.heading_deg = k.robot_heading_deg;
     c.quality.numslices = 48;
     c.quality.numstacks = 32;
     char sphere[256];
@@ -85,7 +94,18 @@ TEST_F(RendererTest, KnownPointProjectsToExpectedPixel) {
     c.extra_worldbody = sphere;
     cv::Mat bgr, depth;
     RenderColorDepth(c, &bgr, &depth);
-    const Eigen::Vector3d p_C = c.camera.X_WC().inverse() * k.p_W;
+    // The optical frame from its definition: right, down, forward of a camera that looks
+    // along heading + yaw, pitched by pitch_deg, at the robot's pose plus the rotated offset.
+    const double psi = (k.robot_heading_deg + k.yaw_deg) * M_PI / 180, th = k.pitch_deg * M_PI / 180;
+    const double h = k.robot_heading_deg * M_PI / 180;
+    const Eigen::Vector3d eye(k.robot_m.x() + std::cos(h) * k.forward_m - std::sin(h) * k.left_m,
+                              k.robot_m.y() + std::sin(h) * k.forward_m + std::cos(h) * k.left_m,
+                              c.camera.height_m);
+    const Eigen::Vector3d fwd(std::cos(th) * std::cos(psi), std::cos(th) * std::sin(psi), std::sin(th));
+    const Eigen::Vector3d right(std::sin(psi), -std::cos(psi), 0);
+    const Eigen::Vector3d down = fwd.cross(right);
+    const Eigen::Vector3d d = k.p_W - eye;
+    const Eigen::Vector3d p_C(d.dot(right), d.dot(down), d.dot(fwd));
     const Eigen::Vector2d expected =
         Intrinsics::FromFovy(c.camera.fovy_deg, 640, 480).Project(p_C);
     // Centroid of the sphere's pixels: the only red ones (the hall is grey).

@@ -17,23 +17,26 @@ namespace crowdbench::apps {
 namespace {
 namespace fs = std::filesystem;
 
-// The camera's geometry, written out from the mount (sim/world.h: yaw from +x towards +y,
-// negative pitch looks down; square pixels, fy = (H/2) / tan(fovy/2), docs/ground_truth.md).
+// The camera's geometry, written out from the robot's start pose and the mount on it
+// (docs/robot.md: yaw from the robot's heading towards its left, negative pitch looks down;
+// square pixels, fy = (H/2) / tan(fovy/2), docs/ground_truth.md).
 struct View {
   Eigen::Vector3d eye, forward;
-  double half_hfov_rad;
-  explicit View(const sim::CameraMount& m) {
-    const double yaw = m.yaw_deg * M_PI / 180, pitch = m.pitch_deg * M_PI / 180;
-    eye = {m.position_m.x(), m.position_m.y(), m.height_m};
+  double yaw_rad, half_hfov_rad;
+  View(const sim::CameraMount& m, const robot::RobotConfig& r) {
+    const double heading = r.heading_deg * M_PI / 180;
+    yaw_rad = heading + m.yaw_deg * M_PI / 180;
+    const double yaw = yaw_rad, pitch = m.pitch_deg * M_PI / 180;
+    eye = {r.position_m.x() + std::cos(heading) * m.forward_m - std::sin(heading) * m.left_m,
+           r.position_m.y() + std::sin(heading) * m.forward_m + std::cos(heading) * m.left_m, m.height_m};
     forward = {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch)};
     const double f = 0.5 * m.height_px / std::tan(0.5 * m.fovy_deg * M_PI / 180);
     half_hfov_rad = std::atan(0.5 * m.width_px / f);
   }
   double PlanarDepth(const Eigen::Vector3d& p) const { return (p - eye).dot(forward); }
   /// On the floor, within range_m of the sensor and inside the horizontal field of view.
-  bool InSector(const Eigen::Vector2d& p, const Eigen::Vector2d& sensor, double yaw_rad,
-                double range_m) const {
-    const Eigen::Vector2d d = p - sensor;
+  bool InSector(const Eigen::Vector2d& p, double range_m) const {
+    const Eigen::Vector2d d = p - eye.head<2>();
     const double bearing = std::remainder(std::atan2(d.y(), d.x()) - yaw_rad, 2 * M_PI);
     return d.norm() <= range_m && std::abs(bearing) <= half_hfov_rad;
   }
@@ -138,12 +141,12 @@ TEST(ScenarioRunsTest, StationRushHourIsRepeatableAndMixed) {
   ASSERT_EQ(s.world.crowd.density.size(), 1u);
   const double target_ppm2 = s.world.crowd.density[0].target_ppm2;
   const sim::CameraMount& cam = s.world.camera;
-  const View view(cam);
+  const View view(cam, s.world.robot);
   const double sector_m2 = 5.0 * 5.0 * view.half_hfov_rad;
   double in_view = 0;
   for (const auto& f : a.truth)
     for (const sim::AgentTruth& t : f.agents)
-      if (t.active && view.InSector(t.p_W, cam.position_m, cam.yaw_deg * M_PI / 180, 5.0))
+      if (t.active && view.InSector(t.p_W, 5.0))
         in_view += t.persons;
   in_view /= a.truth.size();
   EXPECT_GT(in_view / sector_m2, 0.5 * target_ppm2);
@@ -204,7 +207,7 @@ TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
     // enter the range at 1.24 s and 1.99 s (41 + 41 + 30 person-frames of 60 frames); the
     // fourth crosses at 10 m, never in range. A frame at a crossing may go either way
     // (0.08 m of walking per frame): one per agent.
-    const View view(s.world.camera);
+    const View view(s.world.camera, s.world.robot);
     const double range_m = s.CrowdScoring().range_m;
     int expected_people = 0, frames_in_range = 0;
     double first_in_range_s = -1;

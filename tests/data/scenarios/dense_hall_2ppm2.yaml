@@ -7,7 +7,8 @@ duration_s: 30
 frame_rate_hz: 10
 scene:
   hall: {min_m: [0, -3.5], max_m: [12, 3.5]}
-sensor: {position_m: [0.3, 0], height_m: 1.2}
+robot: {position_m: [0.3, 0]}
+sensor: {height_m: 1.2}
 spawner:
   count: 168
   motion: social_force
