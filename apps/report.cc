@@ -266,24 +266,52 @@ std::string FramesCsv(const RunResult& run) {
   return o.str();
 }
 
+namespace {
+
+std::string BoxCells(const sim::BoxPx& b) {
+  return b.empty() ? "-1,-1,-1,-1" : Format("%d,%d,%d,%d", b.x0, b.y0, b.x1, b.y1);
+}
+
+/// Person k's columns (empty cells when the agent has fewer people).
+std::string PersonCells(const sim::AgentTruth& a, size_t k) {
+  if (k >= a.people.size()) return ",,,,,,,,";
+  const sim::PersonTruth& p = a.people[k];
+  return Format("%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", p.head_W.x(), p.head_W.y(),
+                p.head_W.z(), p.head_top_W.z(), p.torso_W.x(), p.torso_W.y(), p.torso_W.z(),
+                p.feet_W.x(), p.feet_W.y());
+}
+
+}  // namespace
+
 std::string TruthCsv(const RunResult& run) {
   std::ostringstream o;
-  o << "frame,t_s,agent_id,kind,class,persons,group_id,x_m,y_m,heading_rad,vx_mps,vy_mps,"
-       "head_x_m,head_y_m,head_z_m,"
-       "centroid_depth_m,visible_px,valid_depth_px,unoccluded_px,silhouette_px,visibility,"
-       "truncated,box_x0,box_y0,box_x1,box_y1\n";
+  o << "frame,t_s,agent_id,kind,class,persons,group_id,moving,x_m,y_m,heading_rad,vx_mps,vy_mps,"
+       "match_x_m,match_y_m,centroid_x_m,centroid_y_m,centroid_z_m,centroid_depth_m,"
+       "visible_centroid_x_m,visible_centroid_y_m,visible_centroid_z_m,";
+  for (const char* p : {"p0", "p1"}) {
+    for (const char* c : {"head_x_m", "head_y_m", "head_z_m", "head_top_z_m", "torso_x_m", "torso_y_m",
+                          "torso_z_m", "feet_x_m", "feet_y_m"}) {
+      o << p << "_" << c << ",";
+    }
+  }
+  o << "visible_px,valid_depth_px,unoccluded_px,silhouette_px,visibility,truncated,"
+       "box_x0,box_y0,box_x1,box_y1,amodal_x0,amodal_y0,amodal_x1,amodal_y1\n";
   for (const sim::TruthFrame& f : run.truth)
     for (const sim::AgentTruth& a : f.agents) {
       if (!a.active) continue;
-      o << Format("%d,%.4f,%d,%s,%s,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,"
-                  "%.4f,%d,%d,%d,%d,%d\n",
-               f.index, f.t_s, a.id, a.kind.c_str(), a.seed_class.c_str(), a.persons, a.group_id,
-               a.p_W.x(), a.p_W.y(), a.heading_rad, a.v_W.x(),
-               a.v_W.y(), a.head_W.x(), a.head_W.y(), a.head_W.z(), a.centroid_depth_m,
-               a.visible_px, a.valid_depth_px, a.unoccluded_px, a.silhouette_px, a.visibility,
-               a.truncated ? 1 : 0,
-               a.box.empty() ? -1 : a.box.x0, a.box.empty() ? -1 : a.box.y0,
-               a.box.empty() ? -1 : a.box.x1, a.box.empty() ? -1 : a.box.y1);
+      const bool surface = a.visible_px > 0;
+      auto cell = [&](double v) { return surface ? Format("%.4f", v) : std::string(); };
+      o << Format("%d,%.4f,%d,%s,%s,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,", f.index, f.t_s, a.id,
+                  a.kind.c_str(), a.seed_class.c_str(), a.persons, a.group_id, a.moving ? 1 : 0,
+                  a.p_W.x(), a.p_W.y(), a.heading_rad, a.v_W.x(), a.v_W.y())
+        << Format("%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,", a.match_W.x(), a.match_W.y(), a.centroid_W.x(),
+                  a.centroid_W.y(), a.centroid_W.z(), a.centroid_depth_m)
+        << cell(a.visible_centroid_W.x()) << "," << cell(a.visible_centroid_W.y()) << ","
+        << cell(a.visible_centroid_W.z()) << ",";
+      for (size_t k = 0; k < 2; ++k) o << PersonCells(a, k) << ",";
+      o << Format("%d,%d,%d,%d,%.4f,%d,", a.visible_px, a.valid_depth_px, a.unoccluded_px,
+                  a.silhouette_px, a.visibility, a.truncated ? 1 : 0)
+        << BoxCells(a.box) << "," << BoxCells(a.amodal_box) << "\n";
     }
   return o.str();
 }

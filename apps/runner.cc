@@ -154,6 +154,14 @@ sim::TruthFrame InOdometryFrame(const sim::TruthFrame& truth) {
     a.v_W = T.linear().topLeftCorner<2, 2>() * a.v_W;
     a.head_W = T * a.head_W;
     a.centroid_W = T * a.centroid_W;
+    a.visible_centroid_W = T * a.visible_centroid_W;
+    a.match_W = (T * Eigen::Vector3d(a.match_W.x(), a.match_W.y(), 0.0)).head<2>();
+    for (sim::PersonTruth& p : a.people) {
+      p.head_W = T * p.head_W;
+      p.head_top_W = T * p.head_top_W;
+      p.torso_W = T * p.torso_W;
+      p.feet_W = (T * Eigen::Vector3d(p.feet_W.x(), p.feet_W.y(), 0.0)).head<2>();
+    }
     a.heading_rad = robot::WrapAngle_rad(a.heading_rad + turn);
   }
   return seen;

@@ -32,7 +32,7 @@ using config::IntRange;
 using config::Num;
 using config::OpenClosed;
 
-std::string XY(const Eigen::Vector2d& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + "]"; }
+using config::Xy;
 
 
 // ---------------------------------------------------------------------------------------------
@@ -129,7 +129,7 @@ struct RegionEntry {
 
   void Resolve(Archive& a) {
     const scenes::HallConfig& hall = *context->hall;
-    const std::string hall_text = XY(hall.min_m) + " to " + XY(hall.max_m);
+    const std::string hall_text = Xy(hall.min_m) + " to " + Xy(hall.max_m);
     const int forms = (min_m || max_m) + a.Given("polygon_m") + sensor_range_m.has_value();
     if (forms != 1) {
       a.FailHere(std::string("give exactly one of {min_m, max_m}, {polygon_m}") +
@@ -139,7 +139,7 @@ struct RegionEntry {
       if (polygon_m.size() < 3) a.Fail("polygon_m", "a polygon needs at least 3 points");
       for (size_t i = 0; i < polygon_m.size(); ++i) {
         a.Check(InsideHall(polygon_m[i], hall), "polygon_m[" + std::to_string(i) + "]",
-                XY(polygon_m[i]) + " lies outside the hall " + hall_text);
+                Xy(polygon_m[i]) + " lies outside the hall " + hall_text);
       }
       region.polygon_m = polygon_m;
       a.Check(region.Area_m2() >= 1e-3, "polygon_m", "the polygon has no area");
@@ -148,9 +148,9 @@ struct RegionEntry {
     } else {
       const Eigen::Vector2d lo = min_m.value_or(hall.min_m), hi = max_m.value_or(hall.max_m);
       a.Check(((hi - lo).array() > 0.0).all(), "max_m",
-              "max_m must exceed min_m in x and y (min_m " + XY(lo) + ", max_m " + XY(hi) + ")");
+              "max_m must exceed min_m in x and y (min_m " + Xy(lo) + ", max_m " + Xy(hi) + ")");
       if (!InsideHall(lo, hall) || !InsideHall(hi, hall)) {
-        a.FailHere("the box " + XY(lo) + " to " + XY(hi) + " leaves the hall " + hall_text);
+        a.FailHere("the box " + Xy(lo) + " to " + Xy(hi) + " leaves the hall " + hall_text);
       }
       region = crowds::Region::Box("", lo, hi);
     }
@@ -162,7 +162,7 @@ void CheckRoute(Archive& a, std::string_view key, const std::vector<Eigen::Vecto
                 const scenes::HallConfig& hall) {
   for (size_t i = 0; i < route.size(); ++i) {
     a.Check(InsideHall(route[i], hall), std::string(key) + "[" + std::to_string(i) + "]",
-            XY(route[i]) + " lies outside the hall " + XY(hall.min_m) + " to " + XY(hall.max_m));
+            Xy(route[i]) + " lies outside the hall " + Xy(hall.min_m) + " to " + Xy(hall.max_m));
   }
 }
 
@@ -460,8 +460,8 @@ void CheckRobotAgents(const Scenario& sc, const Read& r, const config::YamlDocum
         const double gap = SegmentPointDistance(from, to, d.center_m) - d.radius_m - reach;
         if (gap >= 0.0) continue;
         doc.FailAt("agents[" + std::to_string(i) + "].path_m",
-                   "the leg " + XY(from) + " to " + XY(to) + " runs through the robot at " +
-                       XY(robot.position_m) + " (a scripted agent gives way to nobody; route it " +
+                   "the leg " + Xy(from) + " to " + Xy(to) + " runs through the robot at " +
+                       Xy(robot.position_m) + " (a scripted agent gives way to nobody; route it " +
                        Num(std::ceil(-gap * 100.0) / 100.0) + " m wider, or make it social_force)");
       }
     }

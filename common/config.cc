@@ -12,6 +12,15 @@ std::string Num(double v) {
   return std::string(buf, r.ptr);
 }
 
+std::string Xy(const Eigen::Vector2d& v) {
+  std::string s = "[";
+  s += Num(v.x());
+  s += ", ";
+  s += Num(v.y());
+  s += "]";
+  return s;
+}
+
 std::string Join(std::span<const std::string_view> names) {
   std::string out;
   for (const auto& n : names) {

@@ -156,6 +156,8 @@ class Archive {
 
 /// "1.5", "0.001", "1e+09" (shortest round-trip form).
 std::string Num(double v);
+/// A floor point as a document writes it: "[1.5, -2]".
+std::string Xy(const Eigen::Vector2d& v);
 /// "a, b, c".
 std::string Join(std::span<const std::string_view> names);
 std::string Join(const std::vector<std::string>& names);

@@ -83,12 +83,26 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
 
   renderer_->AnnotateVisibility(*world_, agent_index_, ideal_depth_, truth,
                                 config_.visibility);
-  // Visible pixels the sensor measures: an agent beyond the range is seen but not measured.
+  // Visible pixels the sensor measures (an agent beyond the range is seen but not measured),
+  // and the centroid of each agent's visible surface from the noise-free depth.
+  const Intrinsics& k = renderer_->intrinsics();
+  std::vector<Eigen::Vector3d> surface_C(truth->agents.size(), Eigen::Vector3d::Zero());
+  std::vector<int> surface_px(truth->agents.size(), 0);
   for (int r = 0; r < agent_index_.rows; ++r) {
     const int32_t* a = agent_index_.ptr<int32_t>(r);
     const uint8_t* why = frame->invalid.ptr<uint8_t>(r);
-    for (int c = 0; c < agent_index_.cols; ++c)
-      if (a[c] >= 0 && why[c] == 0) ++truth->agents[a[c]].valid_depth_px;
+    const float* z = ideal_depth_.ptr<float>(r);
+    for (int c = 0; c < agent_index_.cols; ++c) {
+      if (a[c] < 0) continue;
+      if (why[c] == 0) ++truth->agents[a[c]].valid_depth_px;
+      if (z[c] <= 0.0f) continue;
+      surface_C[a[c]] += Eigen::Vector3d((c - k.cx) * z[c] / k.fx, (r - k.cy) * z[c] / k.fy, z[c]);
+      ++surface_px[a[c]];
+    }
+  }
+  const Eigen::Isometry3d X_WC = world_->X_WC();
+  for (size_t a = 0; a < truth->agents.size(); ++a) {
+    if (surface_px[a] > 0) truth->agents[a].visible_centroid_W = X_WC * (surface_C[a] / surface_px[a]);
   }
   t.truth_ms = kinematic_truth_ms + sw.Lap();
   t.visibility_passes = renderer_->timings().visibility_passes;

@@ -240,6 +240,7 @@ struct Renderer::AgentWindow {
   bool needs_pass = false;
   double far_z_m = 0.0;    // farthest camera z any point of the agent has
   int64_t silhouette_px = 0, in_image_px = 0;
+  sim::BoxPx silhouette_box{0, 0, -1, -1};  // of the silhouette's pixels, not clipped
 };
 
 // Agents drawn together in one id render: their windows are pairwise disjoint and their union
@@ -311,6 +312,8 @@ void Renderer::AnnotateVisibility(const sim::World& world, const cv::Mat& agent_
     t.silhouette_px = static_cast<int>(std::max<int64_t>(agents[a].silhouette_px, t.unoccluded_px));
     t.visibility = t.silhouette_px > 0 ? static_cast<double>(visible[a]) / t.silhouette_px : 0.0;
     t.truncated = agents[a].straddles || t.silhouette_px > t.unoccluded_px;
+    // Unoccluded and inside the image, the silhouette is what is seen.
+    t.amodal_box = agents[a].needs_pass ? agents[a].silhouette_box : t.box;
   }
   timings_.visibility_ms = sw.ElapsedMs();
   timings_.visibility_passes = static_cast<int>(passes.size());
@@ -496,6 +499,10 @@ void Renderer::CountSilhouettePixels(const SilhouettePass& pass, const mjrRect& 
       if (a < 0 || !(*agents)[a].needs_pass) continue;
       const int x = win.x0 + i * s;
       (*agents)[a].silhouette_px += s * s;
+      sim::BoxPx& box = (*agents)[a].silhouette_box;
+      if (box.empty()) box = {x, y, x, y};
+      box.x0 = std::min(box.x0, x), box.y0 = std::min(box.y0, y);
+      box.x1 = std::max(box.x1, x + s - 1), box.y1 = std::max(box.y1, y + s - 1);
       if (x >= 0 && x < w && y >= 0 && y < h) (*agents)[a].in_image_px += s * s;
     }
   }

@@ -19,10 +19,6 @@ Eigen::Vector2d Rotate(const Eigen::Vector2d& v, double theta) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
 }
 
-std::string XY(const Eigen::Vector2d& v) {
-  return "[" + config::Num(v.x()) + ", " + config::Num(v.y()) + "]";
-}
-
 }  // namespace
 
 double WrapAngle_rad(double a) { return std::remainder(a, 2.0 * M_PI); }
@@ -138,8 +134,8 @@ std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& c,
     const Eigen::Vector2d& p = points[i];
     if ((p.array() - r < lo.array()).any() || (p.array() + r > hi.array()).any()) {
       return std::pair<int, std::string>(
-          static_cast<int>(i) - 1, XY(p) + ": the footprint (radius " + config::Num(r) +
-                                       " m) leaves the hall " + XY(lo) + " to " + XY(hi));
+          static_cast<int>(i) - 1, config::Xy(p) + ": the footprint (radius " + config::Num(r) +
+                                       " m) leaves the hall " + config::Xy(lo) + " to " + config::Xy(hi));
     }
   }
   std::vector<std::pair<size_t, size_t>> legs;
@@ -151,9 +147,9 @@ std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& c,
       if (d < pillar.radius_m + r) {
         return std::pair<int, std::string>(
             static_cast<int>(j) - 1,
-            "the leg " + XY(points[i]) + " to " + XY(points[j]) + " passes " +
+            "the leg " + config::Xy(points[i]) + " to " + config::Xy(points[j]) + " passes " +
                 config::Num(std::round(d * 1000.0) / 1000.0) +
-                " m from the pillar at " + XY(pillar.center_m) + " (radius " +
+                " m from the pillar at " + config::Xy(pillar.center_m) + " (radius " +
                 config::Num(pillar.radius_m) + " m): the footprint (radius " + config::Num(r) +
                 " m) would hit it");
       }

@@ -86,7 +86,7 @@ FrameScore ScoreFrame(const sim::TruthFrame& truth, const perception::Perception
     std::vector<std::vector<double>> d(dets.size(), std::vector<double>(agents.size()));
     for (size_t i = 0; i < dets.size(); ++i)
       for (size_t j = 0; j < agents.size(); ++j)
-        d[i][j] = (out.detections[dets[i]].p_W - truth.agents[agents[j]].p_W).norm();
+        d[i][j] = (out.detections[dets[i]].p_W - truth.agents[agents[j]].match_W).norm();
     return d;
   };
   std::vector<int> all_dets(s.detections);

@@ -16,6 +16,15 @@ struct BoxPx {
   bool empty() const { return x1 < x0 || y1 < y0; }
 };
 
+/// One person of an agent (a push_wheelchair has two: the pusher first, then the seated person),
+/// read off the posed body: docs/ground_truth.md.
+struct PersonTruth {
+  Eigen::Vector3d head_W{0, 0, 0};      ///< Centre of the head sphere.
+  Eigen::Vector3d head_top_W{0, 0, 0};  ///< Top of the head (hair included).
+  Eigen::Vector3d torso_W{0, 0, 0};     ///< Centre of the torso.
+  Eigen::Vector2d feet_W{0, 0};         ///< On the floor under the torso centre.
+};
+
 struct AgentTruth {
   int id = 0;
   bool active = true;      ///< False: a pooled body with no agent now (not in the scene).
@@ -26,8 +35,14 @@ struct AgentTruth {
   double heading_rad = 0.0;  ///< Facing direction on the floor.
   Eigen::Vector2d p_W{0, 0};         ///< Footprint centre on the floor (m).
   Eigen::Vector2d v_W{0, 0};         ///< Velocity on the floor (m/s).
-  Eigen::Vector3d head_W{0, 0, 0};   ///< Head centre (m).
-  Eigen::Vector3d centroid_W{0, 0, 0};  ///< Body centroid: on the vertical axis at half stature.
+  bool moving = false;  ///< Moving: mean speed over the last 1 s above 0.3 m/s (docs/ground_truth.md).
+  std::vector<PersonTruth> people;   ///< Per person (persons of them).
+  Eigen::Vector3d head_W{0, 0, 0};   ///< The first person's head centre (people[0].head_W).
+  /// Centroid of the whole posed body, people and aid (the geoms' volumes, uniform density).
+  Eigen::Vector3d centroid_W{0, 0, 0};
+  /// Where detections are matched to it on the floor: the centroid's foot point (seed 001
+  /// labels the whole person-with-aid; docs/ground_truth.md).
+  Eigen::Vector2d match_W{0, 0};
   double centroid_depth_m = 0.0;     ///< Planar depth (camera z) of centroid_W; ≤ 0: behind.
   int visible_px = 0;     ///< Pixels of the agent in the full segmentation render.
   int unoccluded_px = 0;  ///< Pixels it would cover inside the image with nothing in front.
@@ -37,6 +52,12 @@ struct AgentTruth {
   double visibility = 0.0;
   bool truncated = false;   ///< Part of the silhouette lies outside the image.
   BoxPx box;                ///< Bounding box of the visible pixels.
+  /// Amodal box: of the whole silhouette as if nothing stood in front, not clipped to the image
+  /// (empty when silhouettes were not computed or it is out of view).
+  BoxPx amodal_box;
+  /// Centroid of the visible surface: the mean of its visible pixels' points (noise-free depth),
+  /// in W; valid when visible_px > 0.
+  Eigen::Vector3d visible_centroid_W{0, 0, 0};
   int valid_depth_px = 0;   ///< Visible pixels where the depth sensor gives a valid value.
 };
 

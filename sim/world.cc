@@ -26,6 +26,22 @@ constexpr double kMastRadius_m = 0.025;
 constexpr double kMastBehind_m = 0.06;    // mast axis behind the optical centre
 /// People farther than this from the robot cannot reach its lane within a frame.
 constexpr double kRobotNeighbourhood_m = 6.0;
+/// The moving flag: mean velocity over the last kMovingWindow_s above kMovingSpeed_mps.
+constexpr double kMovingWindow_s = 1.0;
+constexpr double kMovingSpeed_mps = 0.3;
+
+/// Volume of a geom of MuJoCo type `type` with sizes `size` (m³).
+double GeomVolume_m3(int type, const mjtNum* size) {
+  switch (type) {
+    case mjGEOM_SPHERE: return 4.0 / 3.0 * M_PI * size[0] * size[0] * size[0];
+    case mjGEOM_CAPSULE:
+      return M_PI * size[0] * size[0] * (2.0 * size[1] + 4.0 / 3.0 * size[0]);
+    case mjGEOM_ELLIPSOID: return 4.0 / 3.0 * M_PI * size[0] * size[1] * size[2];
+    case mjGEOM_CYLINDER: return M_PI * size[0] * size[0] * 2.0 * size[1];
+    case mjGEOM_BOX: return 8.0 * size[0] * size[1] * size[2];
+    default: return 0.0;
+  }
+}
 
 // Camera axes in the robot's base frame: forward, right and up.
 void CameraAxes(const CameraMount& c, Eigen::Vector3d* forward, Eigen::Vector3d* right,
@@ -35,10 +51,6 @@ void CameraAxes(const CameraMount& c, Eigen::Vector3d* forward, Eigen::Vector3d*
                              std::sin(pitch));
   *right = Eigen::Vector3d(std::sin(yaw), -std::cos(yaw), 0.0);
   *up = right->cross(*forward);
-}
-
-std::string XY(const Eigen::Vector2d& v) {
-  return "[" + config::Num(v.x()) + ", " + config::Num(v.y()) + "]";
 }
 
 /// The robot's body: its base, a mast just behind the sensor, and the sensor's camera.
@@ -96,19 +108,19 @@ std::optional<std::pair<std::string, std::string>> MountOutsideHall(const Camera
   using Problem = std::pair<std::string, std::string>;
   if (!hall.Inside(base.p_m)) {
     return Problem("robot.position_m",
-                   XY(base.p_m) + " lies outside the hall " + XY(hall.min_m) + " to " + XY(hall.max_m));
+                   config::Xy(base.p_m) + " lies outside the hall " + config::Xy(hall.min_m) + " to " + config::Xy(hall.max_m));
   }
   const Eigen::Vector2d eye = (base.X_WB() * mount.X_BC()).translation().head<2>();
   const std::string offset_key = std::abs(mount.forward_m) >= std::abs(mount.left_m) ? "sensor.forward_m"
                                                                                      : "sensor.left_m";
   if (!hall.Inside(eye)) {
-    return Problem(offset_key, "puts the sensor at " + XY(eye) + ", outside the hall " +
-                                   XY(hall.min_m) + " to " + XY(hall.max_m) + " (inside a wall)");
+    return Problem(offset_key, "puts the sensor at " + config::Xy(eye) + ", outside the hall " +
+                                   config::Xy(hall.min_m) + " to " + config::Xy(hall.max_m) + " (inside a wall)");
   }
   for (const scenes::Pillar& p : hall.pillars) {
     if ((eye - p.center_m).norm() < p.radius_m) {
       return Problem(mount.forward_m == 0 && mount.left_m == 0 ? "robot.position_m" : offset_key,
-                     "puts the sensor at " + XY(eye) + ", inside the pillar at " + XY(p.center_m));
+                     "puts the sensor at " + config::Xy(eye) + ", inside the pillar at " + config::Xy(p.center_m));
     }
   }
   if (mount.height_m >= hall.wall_height_m) {
@@ -212,12 +224,27 @@ World::World(const WorldConfig& config) : config_(config) {
     agent_body_.push_back(body);
     shown_id_.push_back(config_.agents[i].id);
     shown_look_.push_back(config_.agents[i].appearance);
+    // Each person's head and torso geoms (crowds/body.cc names them; the seated person of a
+    // push_wheelchair is "seated_").
+    std::vector<PersonGeoms> people;
+    for (const char* who : {"", "seated_"}) {
+      PersonGeoms g;
+      const std::string prefix = name + "_" + who;
+      g.head = mj_name2id(model_, mjOBJ_GEOM, (prefix + "head").c_str());
+      g.torso = mj_name2id(model_, mjOBJ_GEOM, (prefix + "torso").c_str());
+      if (g.head >= 0 && g.torso >= 0) people.push_back(g);
+    }
+    CB_CHECK(static_cast<int>(people.size()) == crowds::Profile(config_.agents[i].kind).persons,
+             "agent body " << name << " has " << people.size() << " people's heads and torsos");
+    person_geoms_.push_back(std::move(people));
   }
+  agent_geoms_.resize(config_.agents.size());
+  recent_.resize(config_.agents.size());
   geom_agent_.assign(model_->ngeom, -1);
   geom_hides_.assign(model_->ngeom, Hides::kAlways);
   for (int g = 0; g < model_->ngeom; ++g) {
     auto it = root_agent.find(model_->body_rootid[model_->geom_bodyid[g]]);
-    if (it != root_agent.end()) geom_agent_[g] = it->second;
+    if (it != root_agent.end()) geom_agent_[g] = it->second, agent_geoms_[it->second].push_back(g);
     const char* name = mj_id2name(model_, mjOBJ_GEOM, g);
     const std::string n = name ? name : "";
     if (n == "floor") geom_hides_[g] = Hides::kNever;
@@ -240,6 +267,7 @@ World::World(const WorldConfig& config) : config_(config) {
     else geom_ir_fixed_[g] = -1.0f;  // dyed: follows its colour when the body is re-dressed
   }
   WritePoses();
+  RecordRecentPositions();
 }
 
 World::~World() {
@@ -258,6 +286,53 @@ void World::Advance(double dt_s) {
   crowd_->Advance(dt_s);
   odometry_->Integrate(before, robot_->pose());
   WritePoses();
+  RecordRecentPositions();
+}
+
+void World::RecordRecentPositions() {
+  const auto& states = crowd_->states();
+  for (size_t i = 0; i < states.size(); ++i) {
+    auto& recent = recent_[i];
+    if (!states[i].active || shown_id_[i] != states[i].id) recent.clear();
+    if (!states[i].active) continue;
+    recent.emplace_back(crowd_->time_s(), states[i].p_W);
+    // Keep one sample at least the window old, and everything after it.
+    while (recent.size() > 2 && crowd_->time_s() - recent[1].first >= kMovingWindow_s - 1e-9)
+      recent.erase(recent.begin());
+  }
+}
+
+void World::FillBodyTruth(size_t i, AgentTruth* a) const {
+  const crowds::AgentState& s = crowd_->states()[i];
+  const auto& recent = recent_[i];
+  if (recent.size() >= 2 && recent.back().first - recent.front().first >= kMovingWindow_s - 1e-9) {
+    const double dt = recent.back().first - recent.front().first;
+    a->moving = (recent.back().second - recent.front().second).norm() / dt > kMovingSpeed_mps;
+  } else {
+    a->moving = s.v_W.norm() > kMovingSpeed_mps;  // the first second: the speed now
+  }
+  auto xpos = [&](int g) {
+    return Eigen::Vector3d(data_->geom_xpos[3 * g], data_->geom_xpos[3 * g + 1], data_->geom_xpos[3 * g + 2]);
+  };
+  for (const PersonGeoms& g : person_geoms_[i]) {
+    PersonTruth p;
+    p.head_W = xpos(g.head);
+    // The hair cap reaches 1.04 head radii above the head's centre (crowds/body.cc HeadMjcf).
+    p.head_top_W = p.head_W + Eigen::Vector3d(0, 0, 1.045 * model_->geom_size[3 * g.head]);
+    p.torso_W = xpos(g.torso);
+    p.feet_W = p.torso_W.head<2>();
+    a->people.push_back(p);
+  }
+  a->head_W = a->people.front().head_W;
+  double volume = 0.0;
+  Eigen::Vector3d sum(0, 0, 0);
+  for (int g : agent_geoms_[i]) {
+    const double v = GeomVolume_m3(model_->geom_type[g], model_->geom_size + 3 * g);
+    volume += v;
+    sum += v * xpos(g);
+  }
+  a->centroid_W = volume > 0 ? Eigen::Vector3d(sum / volume) : Eigen::Vector3d(s.p_W.x(), s.p_W.y(), 0.0);
+  a->match_W = a->centroid_W.head<2>();
 }
 
 std::vector<robot::Disc> World::PeopleNearRobot() const {
@@ -394,7 +469,6 @@ TruthFrame World::Truth(int frame_index) const {
   const auto& states = crowd_->states();
   for (size_t i = 0; i < states.size(); ++i) {
     const crowds::AgentState& s = states[i];
-    const crowds::AgentSpec& spec = config_.agents[i];
     AgentTruth a;
     a.id = s.id;
     a.kind = std::string(crowds::KindName(s.kind));
@@ -405,8 +479,7 @@ TruthFrame World::Truth(int frame_index) const {
     a.heading_rad = s.heading_rad;
     a.p_W = s.p_W;
     a.v_W = s.v_W;
-    a.head_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::HeadHeight(spec));
-    a.centroid_W = Eigen::Vector3d(s.p_W.x(), s.p_W.y(), crowds::CentroidHeight(spec));
+    FillBodyTruth(i, &a);
     a.centroid_depth_m = (X_CW * a.centroid_W).z();
     t.agents.push_back(std::move(a));
   }

@@ -170,6 +170,15 @@ class World {
   std::vector<int> agent_qpos_;       // per agent: first qpos address of its joints
   std::vector<int> agent_body_;       // per agent: root body id
   std::vector<int> shown_id_;         // per agent: id of the person its body shows
+  struct PersonGeoms {
+    int head = -1, torso = -1;
+  };
+  std::vector<std::vector<PersonGeoms>> person_geoms_;  // per agent, per person
+  std::vector<std::vector<int>> agent_geoms_;           // per agent: its geoms
+  /// Per agent: (time, position) at each frame of the last second, for the moving flag.
+  std::vector<std::vector<std::pair<double, Eigen::Vector2d>>> recent_;
+  void RecordRecentPositions();
+  void FillBodyTruth(size_t agent, AgentTruth* a) const;
   std::vector<crowds::Appearance> shown_look_;  // per agent: the colours its body wears now
   std::vector<int> geom_agent_;       // per geom: agent index or -1
   enum class Hides : uint8_t { kNever, kWhenAgentsOutside, kAlways };

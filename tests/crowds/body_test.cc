@@ -342,3 +342,71 @@ TEST_F(BodyRenderTest, ClothingPatternsShowOnTheBody) {
 
 }  // namespace
 }  // namespace crowdbench::crowds
+
+namespace crowdbench::crowds {
+namespace {
+
+// Ground truth on the body (docs/ground_truth.md): over 100 poses per kind (a scripted walk
+// through random points in front of a camera looking down on the agent from 2.4 m), the ray
+// through each person's projected head centre must hit that person's head: the agent's pixel,
+// at a range between the head sphere's front (|c| − r) and the hair cap's reach (|c| − 1.25 r).
+// A head point off the head (the footprint axis of a walking-frame user, 0.22 m ahead of them)
+// sends the ray past the head to the floor or the aid, beyond |c| + r. A head hidden by the
+// other person of a pushed wheelchair hits nearer: allowed in at most 30 % of poses.
+TEST_F(BodyRenderTest, EachPersonsHeadCentreProjectsOntoTheirHead) {
+  for (AgentKind kind : AllKinds()) {
+    sim::WorldConfig c;
+    c.hall.min_m = {-2, -10};
+    c.hall.max_m = {20, 10};
+    c.camera.height_m = 2.4;
+    c.camera.pitch_deg = -25;
+    c.camera.width_px = 320;
+    c.camera.height_px = 240;
+    AgentSpec a;
+    a.id = 1;
+    a.kind = kind;
+    a.height_m = Profile(kind).height_max_m;
+    a.speed_mps = 1.3;
+    a.motion = Motion::kScripted;
+    Rng rng(77 + static_cast<int>(kind));
+    a.path_m = {{3.5, 0.0}};
+    while (a.path_m.size() < 60) {
+      const Eigen::Vector2d p(rng.Uniform(2.6, 4.2), rng.Uniform(-0.9, 0.9));
+      if ((p - a.path_m.back()).norm() > 0.6) a.path_m.push_back(p);
+    }
+    c.agents = {a};
+    sim::World w(c);
+    render::Renderer r(w);
+    const render::Intrinsics k = r.intrinsics();
+    int on_head = 0, hidden = 0, heads = 0;
+    for (int pose = 0; pose < 100; ++pose) {
+      w.Advance(0.55);
+      r.UpdateScene(w);
+      cv::Mat bgr, depth, index;
+      r.RenderColorDepth(&bgr, &depth);
+      r.RenderSegmentation(w, &index);
+      const sim::TruthFrame t = w.Truth(pose);
+      const Eigen::Isometry3d X_CW = w.X_WC().inverse();
+      ASSERT_EQ(static_cast<int>(t.agents[0].people.size()), Profile(kind).persons);
+      for (size_t person = 0; person < t.agents[0].people.size(); ++person) {
+        const Eigen::Vector3d c_C = X_CW * t.agents[0].people[person].head_W;
+        const Eigen::Vector2d uv = k.Project(c_C);
+        const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+        ASSERT_TRUE(u >= 0 && v >= 0 && u < 320 && v < 240)
+            << Name(kind) << " pose " << pose << " at " << uv.transpose() << " head " << t.agents[0].people[person].head_W.transpose();
+        const double r_m = 0.11 * a.height_m / 1.75 + 0.02;  // head radius bound (crowds/body.cc)
+        const double range_m = depth.at<float>(v, u) * c_C.norm() / c_C.z();
+        ++heads;
+        EXPECT_LT(range_m, c_C.norm() + r_m) << Name(kind) << " person " << person << " pose " << pose
+                                             << ": the ray passes the head";
+        if (index.at<int32_t>(v, u) == 0 && range_m >= c_C.norm() - 1.25 * r_m) ++on_head;
+        else ++hidden;
+      }
+    }
+    EXPECT_GE(on_head, heads * 7 / 10) << Name(kind) << ": " << hidden << " of " << heads << " hidden";
+    if (Profile(kind).persons == 1) EXPECT_EQ(hidden, 0) << Name(kind);
+  }
+}
+
+}  // namespace
+}  // namespace crowdbench::crowds
