@@ -181,8 +181,32 @@ std::string ReportJson(const RunResult& run) {
                          {"people", c.band_people[b]},
                          {"detected_share", num(c.band_detected_share[b])},
                          {"covered_share", num(c.band_covered_share[b])}});
-      crowd = {{"people_frames", c.people}, {"detected_share", num(c.detected_share)},
-               {"covered_share", num(c.covered_share)},
+      auto shares = [&num](const scoring::GroupShares& g) {
+        return json{{"people_frames", g.people}, {"frames", g.frames},
+                    {"detected_share", num(g.detected_share)},
+                    {"covered_share", num(g.covered_share)},
+                    {"detected_share_pooled", num(g.detected_share_pooled)},
+                    {"covered_share_pooled", num(g.covered_share_pooled)}};
+      };
+      const scoring::CrowdScoringConfig& gs = run.scenario.group_scoring;
+      json hidden = nullptr, hidden_moving = nullptr;
+      if (c.visibility_computed) hidden = shares(c.hidden), hidden_moving = shares(c.hidden_moving);
+      crowd = {{"people_frames", c.all.people},
+               {"detected_share", num(c.all.detected_share)},
+               {"covered_share", num(c.all.covered_share)},
+               {"detected_share_pooled", num(c.all.detected_share_pooled)},
+               {"covered_share_pooled", num(c.all.covered_share_pooled)},
+               {"all", shares(c.all)},
+               {"moving", shares(c.moving)},
+               {"hidden", hidden},
+               {"hidden_moving", hidden_moving},
+               {"population",
+                {{"visibility_computed", c.visibility_computed},
+                 {"rule", c.visibility_computed
+                              ? Format("visibility >= %g", gs.min_visible_share)
+                              : Format("visible_px >= %d", gs.min_visible_px)},
+                 {"note", c.visibility_note.empty() ? json(nullptr) : json(c.visibility_note)},
+                 {"detected_end_radius_m", gs.person_radius_m}}},
                {"covered_vs_truth_r", num(c.covered_vs_truth_r)},
                {"detected_vs_truth_r", num(c.detected_vs_truth_r)},
                {"by_visibility", bands}, {"false_coverage", c.false_coverage},
@@ -384,15 +408,23 @@ std::string SummaryTable(const RunResult& run) {
       const auto* own = out.template Extension<perception::crowd_flow::CrowdFlowOutput>();
       return own && !own->flow.empty();
     });
-    o << Format("%-20s detected %.1f%%, covered %.1f%% of %ld people-frames in view; "
-                "r(covered, truth) %.3f",
-                m.name.c_str(), 100 * c.detected_share, 100 * c.covered_share, c.people,
-                c.covered_vs_truth_r);
+    auto pct = [](double v) { return std::isnan(v) ? std::string("n/a") : Format("%.1f%%", 100 * v); };
+    auto shares = [&pct](const scoring::GroupShares& g) {
+      return Format("detected %s (pooled %s), covered %s (pooled %s) of %ld people-frames",
+                    pct(g.detected_share).c_str(), pct(g.detected_share_pooled).c_str(),
+                    pct(g.covered_share).c_str(), pct(g.covered_share_pooled).c_str(), g.people);
+    };
+    o << Format("%-20s per frame: %s; moving: %s; r(covered, truth) %.3f", m.name.c_str(),
+                shares(c.all).c_str(), shares(c.moving).c_str(), c.covered_vs_truth_r);
+    if (c.visibility_computed)
+      o << Format("; hidden: %ld people-frames, covered %s (pooled %s)", c.hidden.people,
+                  pct(c.hidden.covered_share).c_str(), pct(c.hidden.covered_share_pooled).c_str());
     if (flow)
       o << Format("; ARI %.2f; false coverage %.1f%%; splits/merges %d reported, %d true, %d found",
                   c.mean_ari, 100 * c.false_coverage, c.changes.reported, c.changes.truth,
                   c.changes.truth_found);
     o << "\n";
+    if (!c.visibility_note.empty()) o << Format("%-20s %s\n", m.name.c_str(), c.visibility_note.c_str());
   }
   // Why depth is missing, largest share first (docs/sensor.md).
   std::vector<std::pair<double, std::string>> reasons;

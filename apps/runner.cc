@@ -247,14 +247,14 @@ void StepFrame(int i, render::FrameSource& source, Methods& methods, const fs::p
 /// Per method the summaries over all frames (with the group methods' splits and merges against
 /// the motion model's), and the invalid-pixel fractions.
 void Summarise(const InvalidTally& invalid, std::vector<crowds::GroupEvent> group_events,
-               RunResult* run) {
+               const scoring::CrowdScoringConfig& crowd_scoring, RunResult* run) {
   run->group_events = std::move(group_events);
   const std::vector<perception::GroupChange> true_changes =
       scoring::TrueGroupChanges(run->group_events);
   for (auto& m : run->methods) {
     m.summary = scoring::Summarise(m.scores);
     if (!m.groups) continue;
-    m.crowd_summary = scoring::SummariseCrowd(m.crowd_scores);
+    m.crowd_summary = scoring::SummariseCrowd(m.crowd_scores, crowd_scoring);
     std::vector<perception::GroupChange> reported;
     for (const auto& out : m.outputs)
       reported.insert(reported.end(), out.group_changes.begin(), out.group_changes.end());
@@ -306,7 +306,7 @@ RunResult Run(const Scenario& scenario, const RunOptions& options,
     if (options.progress) Progress(i + 1, run.frames, wall.ElapsedMs() / 1000.0);
   }
   loop.video.release();
-  Summarise(loop.invalid, source.world().crowd().group_events(), &run);
+  Summarise(loop.invalid, source.world().crowd().group_events(), loop.crowd_scoring, &run);
   run.wall_s = wall.ElapsedMs() / 1000.0;
   if (!out.empty()) {
     ThrowIfInterrupted();

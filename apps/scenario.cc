@@ -425,7 +425,11 @@ void SerializeScenario(Archive& a, Scenario* sc, Read* r) {
   config::VisitStruct(a, {"render", "tessellation and sampling"}, &sc->world.quality);
   a.VisitSection({"perception", "the methods and their parameters"},
                  [sc](Archive& p) { SerializePerception(p, sc); });
-  config::VisitStruct(a, {"scoring", "which people count, and matching"}, &sc->scoring);
+  a.VisitSection({"scoring", "which people count, and matching"}, [sc](Archive& s) {
+    sc->scoring.Serialize(s);
+    config::VisitStruct(s, {"groups", "seed 000's group measures: their population"},
+                        &sc->group_scoring);
+  });
   a.VisitSection({"outputs", "what a run writes"}, [sc](Archive& o) {
     o.Visit({"save_frames", "per-frame pictures (as --save-frames)"}, &sc->save_frames);
   });
@@ -607,7 +611,7 @@ render::FrameSourceConfig Scenario::SourceConfig() const {
 }
 
 scoring::CrowdScoringConfig Scenario::CrowdScoring() const {
-  scoring::CrowdScoringConfig c;
+  scoring::CrowdScoringConfig c = group_scoring;
   const render::Intrinsics k =
       render::Intrinsics::FromFovy(world.camera.fovy_deg, world.camera.width_px, world.camera.height_px);
   c.range_m = render::DepthSensor(sensor, k).Range().max_m;

@@ -38,6 +38,8 @@ struct Scenario {
   /// Every registered method's parameters (read and checked whether or not it runs).
   perception::MethodConfigs method_configs = DefaultMethodConfigs();
   scoring::ScoringConfig scoring;
+  /// Seed 000's group measures (scoring.groups); range_m is the sensor's, set by CrowdScoring().
+  scoring::CrowdScoringConfig group_scoring;
   bool save_frames = false;
   bool visibility = true;
 

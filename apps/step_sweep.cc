@@ -64,7 +64,7 @@ StepSweepResult RunStepSweep(const Scenario& scenario, const std::vector<int>& s
   for (size_t k = 0; k < steps.size(); ++k) {
     // Frame 0 has no previous image: its time is not the method's.
     std::vector<double> t(ms[k].begin() + (ms[k].size() > 1), ms[k].end());
-    result.rows.push_back({steps[k], scoring::SummariseCrowd(scores[k]), Median(t),
+    result.rows.push_back({steps[k], scoring::SummariseCrowd(scores[k], sc), Median(t),
                            Median(vectors[k])});
   }
   return result;
@@ -78,7 +78,7 @@ std::string StepSweepTable(const StepSweepResult& r) {
               "r", "false_cov", "median_ms");
   for (const StepSweepRow& row : r.rows)
     o << Format("%8d %9.0f %8.1f%% %8.1f%% %9.3f %11.1f%% %10.2f\n", row.step_px, row.vectors,
-                100 * row.summary.detected_share, 100 * row.summary.covered_share,
+                100 * row.summary.all.detected_share, 100 * row.summary.all.covered_share,
                 row.summary.covered_vs_truth_r, 100 * row.summary.false_coverage, row.median_ms);
   return o.str();
 }
@@ -88,7 +88,7 @@ std::string StepSweepCsv(const StepSweepResult& r) {
   o << "step_px,vectors,detected_share,covered_share,covered_vs_truth_r,false_coverage,median_ms\n";
   for (const StepSweepRow& row : r.rows)
     o << Format("%d,%.0f,%.5f,%.5f,%.5f,%.5f,%.3f\n", row.step_px, row.vectors,
-                row.summary.detected_share, row.summary.covered_share,
+                row.summary.all.detected_share, row.summary.all.covered_share,
                 row.summary.covered_vs_truth_r, row.summary.false_coverage, row.median_ms);
   return o.str();
 }
@@ -125,8 +125,8 @@ cv::Mat SweepPlot(const StepSweepResult& r) {
       if (i) cv::line(img, P(r.rows[i - 1].step_px, value(r.rows[i - 1])), p, c, 2, cv::LINE_AA);
     }
   };
-  series([](const StepSweepRow& w) { return w.summary.detected_share; }, det);
-  series([](const StepSweepRow& w) { return w.summary.covered_share; }, cov);
+  series([](const StepSweepRow& w) { return w.summary.all.detected_share; }, det);
+  series([](const StepSweepRow& w) { return w.summary.all.covered_share; }, cov);
   series([&](const StepSweepRow& w) { return w.median_ms / max_ms; }, time);
   cv::putText(img, "step (px)", {area.x + area.width / 2 - 30, area.y + area.height + 38},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);

@@ -65,14 +65,19 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
   const auto& flow = own ? own->flow : no_flow;
   const auto& regions = own ? own->regions : no_regions;
   // Which group's vectors land on which agent: votes per (agent, group).
+  // A vector counts for an agent when it ends on the agent's pixels and its floor end point lies
+  // on the agent's footprint: a vector of the group in front that ends on an edge pixel of
+  // someone behind does not detect them.
   std::vector<std::map<int, int>> votes(n);
+  const double r2 = config.person_radius_m * config.person_radius_m;
   for (const perception::crowd_flow::FlowSample& f : flow) {
     if (f.group < 0) continue;
     const int u = static_cast<int>(std::lround(f.end_px.x()));
     const int v = static_cast<int>(std::lround(f.end_px.y()));
     if (u < 0 || v < 0 || u >= agent_index.cols || v >= agent_index.rows) continue;
     const int a = agent_index.at<int32_t>(v, u);
-    if (a >= 0 && a < n) ++votes[a][f.group];
+    if (a >= 0 && a < n && (f.end_W - truth.agents[a].p_W).squaredNorm() <= r2)
+      ++votes[a][f.group];
   }
   // Box detectors (no flow): a person is detected when a box matches theirs, IoU ≥ 0.5, one to
   // one, greedily by IoU (the PASCAL VOC criterion).
@@ -103,18 +108,44 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
   std::vector<int> method_label, truth_label;
   for (int a = 0; a < n; ++a) {
     const sim::AgentTruth& t = truth.agents[a];
-    if (!t.active || t.unoccluded_px <= 0 || t.centroid_depth_m <= 0 ||
-        t.centroid_depth_m > config.range_m)
-      continue;
+    if (!t.active) continue;
+    // Silhouettes computed: in view when any of it falls inside the image, in the population
+    // when enough of it is seen. Not computed (visibility -1): the visible pixels decide, and
+    // nobody is known to be hidden.
+    const bool silhouettes = t.visibility >= 0;
+    if (!silhouettes) s.visibility_computed = false;
+    if (t.centroid_depth_m <= 0 || t.centroid_depth_m > config.range_m) continue;
+    bool seen = false;
+    if (silhouettes) {
+      if (t.unoccluded_px <= 0) continue;  // out of view
+      seen = t.visibility >= config.min_visible_share;
+    } else {
+      seen = t.visible_px >= config.min_visible_px;
+      if (!seen) continue;
+    }
     const bool detected = !votes[a].empty() || box_hit[a];
     bool covered = detected;
     for (size_t g = 0; g < regions.size() && !covered; ++g)
       if (regions[g].polygon_W.size() >= 3 && PointInPolygon(regions[g].polygon_W, t.p_W))
         covered = true;
-    const int band = Band(std::max(0.0, t.visibility));
-    s.people += t.persons, s.band_people[band] += t.persons;
-    if (detected) s.detected += t.persons, s.band_detected[band] += t.persons;
-    if (covered) s.covered += t.persons, s.band_covered[band] += t.persons;
+    auto add = [&](GroupCounts& c) {
+      c.people += t.persons;
+      if (detected) c.detected += t.persons;
+      if (covered) c.covered += t.persons;
+    };
+    if (!seen) {
+      add(s.hidden);
+      if (t.moving) add(s.hidden_moving);
+      continue;
+    }
+    add(s.all);
+    if (t.moving) add(s.moving);
+    if (silhouettes) {
+      const int band = Band(t.visibility);
+      s.band_people[band] += t.persons;
+      if (detected) s.band_detected[band] += t.persons;
+      if (covered) s.band_covered[band] += t.persons;
+    }
     if (!votes[a].empty()) {
       // The agent's group in the method: the one most of its vectors belong to.
       const auto best = std::max_element(votes[a].begin(), votes[a].end(),
@@ -131,7 +162,7 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
   for (const auto& r : regions)
     for (const auto& p : r.polygon_W) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   if (lo.x() < hi.x()) {
-    const double cell = config.coverage_cell_m, r2 = config.person_radius_m * config.person_radius_m;
+    const double cell = config.coverage_cell_m;
     for (double y = lo.y() + 0.5 * cell; y < hi.y(); y += cell)
       for (double x = lo.x() + 0.5 * cell; x < hi.x(); x += cell) {
         const Eigen::Vector2d p(x, y);
@@ -184,14 +215,44 @@ ChangeScore ScoreChanges(const std::vector<perception::GroupChange>& truth,
   return c;
 }
 
-CrowdSummary SummariseCrowd(const std::vector<CrowdFrameScore>& frames) {
+namespace {
+
+// Sums one population over the frames; the per-frame shares averaged over the frames holding
+// someone of it, the pooled ones from the sums.
+GroupShares Shares(const std::vector<CrowdFrameScore>& frames, GroupCounts CrowdFrameScore::*which) {
+  GroupShares g;
+  double detected = 0, covered = 0;
+  for (const CrowdFrameScore& f : frames) {
+    const GroupCounts& c = f.*which;
+    g.people += c.people, g.detected += c.detected, g.covered += c.covered;
+    if (c.people <= 0) continue;
+    ++g.frames;
+    detected += static_cast<double>(c.detected) / c.people;
+    covered += static_cast<double>(c.covered) / c.people;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  g.detected_share = g.frames ? detected / g.frames : nan;
+  g.covered_share = g.frames ? covered / g.frames : nan;
+  g.detected_share_pooled = g.people ? static_cast<double>(g.detected) / g.people : nan;
+  g.covered_share_pooled = g.people ? static_cast<double>(g.covered) / g.people : nan;
+  return g;
+}
+
+}  // namespace
+
+CrowdSummary SummariseCrowd(const std::vector<CrowdFrameScore>& frames,
+                            const CrowdScoringConfig& config) {
   CrowdSummary u;
   u.frames = static_cast<int>(frames.size());
+  u.all = Shares(frames, &CrowdFrameScore::all);
+  u.moving = Shares(frames, &CrowdFrameScore::moving);
+  u.hidden = Shares(frames, &CrowdFrameScore::hidden);
+  u.hidden_moving = Shares(frames, &CrowdFrameScore::hidden_moving);
   std::vector<double> truth, covered, detected;
   double polygon = 0, empty = 0, ari = 0;
   for (const CrowdFrameScore& f : frames) {
-    u.people += f.people, u.detected += f.detected, u.covered += f.covered;
-    truth.push_back(f.people), covered.push_back(f.covered), detected.push_back(f.detected);
+    truth.push_back(f.all.people), covered.push_back(f.all.covered), detected.push_back(f.all.detected);
+    u.visibility_computed = u.visibility_computed && f.visibility_computed;
     for (int b = 0; b < kVisibilityBands; ++b) {
       u.band_people[b] += f.band_people[b];
       u.band_detected_share[b] += f.band_detected[b];
@@ -201,11 +262,21 @@ CrowdSummary SummariseCrowd(const std::vector<CrowdFrameScore>& frames) {
     if (!std::isnan(f.ari)) ari += f.ari, ++u.ari_frames;
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  u.detected_share = u.people ? static_cast<double>(u.detected) / u.people : nan;
-  u.covered_share = u.people ? static_cast<double>(u.covered) / u.people : nan;
   for (int b = 0; b < kVisibilityBands; ++b) {
     u.band_detected_share[b] = u.band_people[b] ? u.band_detected_share[b] / u.band_people[b] : nan;
     u.band_covered_share[b] = u.band_people[b] ? u.band_covered_share[b] / u.band_people[b] : nan;
+  }
+  if (!u.visibility_computed) {
+    // Some frames had no silhouettes: who was hidden is unknown there, and the bands are
+    // partial. Refuse them rather than report part of a run as the whole.
+    const double refused = nan;
+    for (GroupShares* g : {&u.hidden, &u.hidden_moving})
+      g->detected_share = g->covered_share = g->detected_share_pooled = g->covered_share_pooled =
+          refused;
+    u.band_detected_share.fill(nan), u.band_covered_share.fill(nan);
+    u.visibility_note = "ground_truth.visibility is off: population = people in range with >= " +
+                        std::to_string(config.min_visible_px) +
+                        " visible px; hidden people and visibility bands not scored";
   }
   u.covered_vs_truth_r = PearsonR(covered, truth);
   u.detected_vs_truth_r = PearsonR(detected, truth);

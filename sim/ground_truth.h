@@ -26,6 +26,7 @@ struct AgentTruth {
   double heading_rad = 0.0;  ///< Facing direction on the floor.
   Eigen::Vector2d p_W{0, 0};         ///< Footprint centre on the floor (m).
   Eigen::Vector2d v_W{0, 0};         ///< Velocity on the floor (m/s).
+  bool moving = false;  ///< Moving: mean speed over the last 1 s above 0.3 m/s (docs/ground_truth.md).
   Eigen::Vector3d head_W{0, 0, 0};   ///< Head centre (m).
   Eigen::Vector3d centroid_W{0, 0, 0};  ///< Body centroid: on the vertical axis at half stature.
   double centroid_depth_m = 0.0;     ///< Planar depth (camera z) of centroid_W; ≤ 0: behind.

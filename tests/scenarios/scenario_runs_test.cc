@@ -209,25 +209,38 @@ TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
     // (0.08 m of walking per frame): one per agent.
     const View view(s.world.camera, s.world.robot);
     const double range_m = s.CrowdScoring().range_m;
-    int expected_people = 0, frames_in_range = 0;
+    int expected_people = 0, frames_in_range = 0, expected_leaders = 0;
     double first_in_range_s = -1;
     for (const sim::TruthFrame& f : r.truth) {
       bool any = false;
-      for (const crowds::AgentSpec& a : s.world.agents) {
+      for (size_t i = 0; i < s.world.agents.size(); ++i) {
+        const crowds::AgentSpec& a = s.world.agents[i];
         const Eigen::Vector2d p = AlongPath(a, f.t_s);
         const Eigen::Vector3d centre(p.x(), p.y(), 0.5 * a.height_m), c_rel = centre - view.eye;
         const double depth = view.PlanarDepth(centre);
         const double side = std::abs(std::atan2(c_rel.y(), c_rel.x()));  // yaw 0
-        if (depth > 0 && depth <= range_m && side < view.half_hfov_rad) ++expected_people, any = true;
+        if (depth > 0 && depth <= range_m && side < view.half_hfov_rad) {
+          ++expected_people, any = true;
+          expected_leaders += i < 2;  // the file's first two walk side by side in front
+        }
       }
       frames_in_range += any;
       if (any && first_in_range_s < 0) first_in_range_s = f.t_s;
     }
     ASSERT_EQ(s.world.agents.size(), 4u);
-    EXPECT_NEAR(c.people, expected_people, 3);
-    // Each of them is seen in part (the hidden one ≥ 5 %: the test above) and walks at 1.2 m/s,
-    // six times the method's static speed (0.2 m/s).
-    EXPECT_GE(c.detected_share, 0.9);
+    EXPECT_NEAR(c.all.people, expected_people, 3);
+    // The leading pair walk at 1.2 m/s, six times the method's static speed (0.2 m/s), in full
+    // view: detected. The third walks 0.9 m behind the nearer leader; the vectors that end on
+    // the edge of it that shows are mostly lifted from the leader's depth and end on the floor
+    // 0.9 m in front of it, beyond the 0.3 m footprint: they do not detect it, so Detected
+    // stays well below what pixel ownership alone would credit (all three).
+    const int expected_third = expected_people - expected_leaders;
+    ASSERT_GT(expected_third, 20);
+    EXPECT_GE(c.all.detected, 0.9 * expected_leaders);
+    EXPECT_LT(c.all.detected, expected_leaders + 0.5 * expected_third);
+    // The third is in the leaders' occlusion polygon (Ext = 0.9 m behind the front) in part of
+    // its frames: Covered ≥ Detected.
+    EXPECT_GE(c.all.covered, c.all.detected);
     // Per frame the ARI is 1 when the detected members are one group and 0 when they are split
     // (the truth is one group): its mean is the share of frames with the group whole.
     EXPECT_GT(c.mean_ari, 0.5);
