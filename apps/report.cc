@@ -414,8 +414,13 @@ std::string SummaryTable(const RunResult& run) {
                     pct(g.detected_share).c_str(), pct(g.detected_share_pooled).c_str(),
                     pct(g.covered_share).c_str(), pct(g.covered_share_pooled).c_str(), g.people);
     };
-    o << Format("%-20s per frame: %s; moving: %s; r(covered, truth) %.3f", m.name.c_str(),
-                shares(c.all).c_str(), shares(c.moving).c_str(), c.covered_vs_truth_r);
+    // The moving are the method's own population (seed 000 clusters moving points); none of
+    // them while people were there means the ground truth marked nobody moving.
+    const std::string moving = c.moving.people > 0 || c.all.people == 0
+                                   ? shares(c.moving)
+                                   : std::string("none marked moving in the ground truth");
+    o << Format("%-20s all, per frame: %s; moving: %s; r(covered, truth) %.3f", m.name.c_str(),
+                shares(c.all).c_str(), moving.c_str(), c.covered_vs_truth_r);
     if (c.visibility_computed)
       o << Format("; hidden: %ld people-frames, covered %s (pooled %s)", c.hidden.people,
                   pct(c.hidden.covered_share).c_str(), pct(c.hidden.covered_share_pooled).c_str());
