@@ -12,7 +12,7 @@ crowdbench_add_test(scenario_runs_test SOURCES scenarios/scenario_runs_test.cc D
 crowdbench_add_test(crowd_test SOURCES crowds/crowd_test.cc DEPS crowdbench::crowds)
 crowdbench_add_test(crowd_scenario_test SOURCES crowds/crowd_scenario_test.cc DEPS crowdbench::apps
                     LABEL scenario)
-crowdbench_add_test(body_test SOURCES crowds/body_test.cc DEPS crowdbench::render)
+crowdbench_add_test(body_test SOURCES crowds/body_test.cc DEPS crowdbench::render crowdbench::scoring)
 crowdbench_add_test(sensor_check_test SOURCES apps/sensor_check_test.cc DEPS crowdbench::apps
                     LABEL scenario)
 crowdbench_add_test(ground_plane_test SOURCES perception/ground_plane/ground_plane_test.cc

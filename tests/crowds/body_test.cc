@@ -16,6 +16,7 @@
 #include "crowds/spawner.h"
 #include "render/egl_context.h"
 #include "render/renderer.h"
+#include "scoring/score.h"
 #include "sim/world.h"
 
 namespace crowdbench::crowds {
@@ -405,6 +406,56 @@ TEST_F(BodyRenderTest, EachPersonsHeadCentreProjectsOntoTheirHead) {
     }
     EXPECT_GE(on_head, heads * 7 / 10) << Name(kind) << ": " << hidden << " of " << heads << " hidden";
     if (Profile(kind).persons == 1) EXPECT_EQ(hidden, 0) << Name(kind);
+  }
+}
+
+}  // namespace
+}  // namespace crowdbench::crowds
+
+namespace crowdbench::crowds {
+namespace {
+
+// The class rule for a push_wheelchair (docs/ground_truth.md): seed 001 labels the whole
+// person-with-aid, so a detection matches the agent within match_radius_m of the whole body's
+// centroid on the floor. Which single-person detections match follows from the geometry read
+// off the posed body, derived here: the pusher's and the seated person's torsos lie on either
+// side of the centroid, each within 0.5 m of it, so a detection on either alone matches; both
+// at once give one match and one false positive (one agent, one label).
+TEST(GroundTruthTest, PushWheelchairIsMatchedAtItsWholeBodyCentroid) {
+  for (double heading : {0.0, 1.0, 2.5, -2.0}) {
+    sim::World w(OneAgent(AgentKind::kPushWheelchair, 1.75, 0.0, 5.0, heading));
+    sim::TruthFrame t = w.Truth(0);
+    sim::AgentTruth& a = t.agents[0];
+    a.visible_px = a.valid_depth_px = 5000;
+    a.visibility = 1.0;
+    ASSERT_EQ(a.people.size(), 2u);
+    const Eigen::Vector2d pusher = a.people[0].feet_W, seated = a.people[1].feet_W;
+    const Eigen::Vector2d forward(std::cos(heading), std::sin(heading));
+    // The chair is ahead of the pusher, and the centroid lies between them.
+    EXPECT_GT((seated - pusher).dot(forward), 0.4);
+    const double s = (a.match_W - pusher).dot(seated - pusher) / (seated - pusher).squaredNorm();
+    EXPECT_GT(s, 0.2);
+    EXPECT_LT(s, 0.8);
+    // The old definition (the footprint centre) is not what a detection is matched to.
+    auto score = [&](std::vector<Eigen::Vector2d> at) {
+      perception::PerceptionOutput out;
+      for (const auto& p : at) {
+        perception::Detection d;
+        d.p_W = p;
+        out.detections.push_back(d);
+      }
+      return scoring::ScoreFrame(t, out, scoring::ScoringConfig{});
+    };
+    const scoring::FrameScore centre = score({a.match_W});
+    EXPECT_EQ(centre.tp, 1);
+    const double pusher_off = (pusher - a.match_W).norm(), seated_off = (seated - a.match_W).norm();
+    ASSERT_LT(pusher_off, 0.5);
+    ASSERT_LT(seated_off, 0.5);
+    EXPECT_EQ(score({pusher}).tp, 1) << "the pusher alone, " << pusher_off << " m from the centroid";
+    EXPECT_EQ(score({seated}).tp, 1) << "the chair alone, " << seated_off << " m from the centroid";
+    const scoring::FrameScore both = score({pusher, seated});
+    EXPECT_EQ(both.tp, 1);
+    EXPECT_EQ(both.fp, 1);
   }
 }
 

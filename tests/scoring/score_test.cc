@@ -15,6 +15,7 @@ sim::AgentTruth Agent(int id, double x, double y, int visible_px, double visibil
   sim::AgentTruth a;
   a.id = id;
   a.p_W = {x, y};
+  a.match_W = {x, y};  // one person standing there: the body centroid above the footprint centre
   a.visible_px = visible_px;
   a.valid_depth_px = visible_px;
   a.unoccluded_px = visibility > 0 ? static_cast<int>(visible_px / visibility) : 1000;
