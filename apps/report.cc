@@ -200,6 +200,7 @@ std::string ReportJson(const RunResult& run) {
                {"moving", shares(c.moving)},
                {"hidden", hidden},
                {"hidden_moving", hidden_moving},
+               {"visible_boxes", c.visible_boxes.people > 0 ? shares(c.visible_boxes) : json(nullptr)},
                {"population",
                 {{"visibility_computed", c.visibility_computed},
                  {"rule", c.visibility_computed
@@ -452,6 +453,9 @@ std::string SummaryTable(const RunResult& run) {
     if (c.visibility_computed)
       o << Format("; hidden: %ld people-frames, covered %s (pooled %s)", c.hidden.people,
                   pct(c.hidden.covered_share).c_str(), pct(c.hidden.covered_share_pooled).c_str());
+    if (c.visible_boxes.people > 0)
+      o << Format("; boxes matched to the visible pixels' box instead of the amodal: detected %s",
+                  pct(c.visible_boxes.detected_share).c_str());
     if (flow)
       o << Format("; ARI %.2f; false coverage %.1f%%; splits/merges %d reported, %d true, %d found",
                   c.mean_ari, 100 * c.false_coverage, c.changes.reported, c.changes.truth,

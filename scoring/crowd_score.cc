@@ -52,6 +52,52 @@ double PearsonR(const std::vector<double>& x, const std::vector<double>& y) {
   return sxy / std::sqrt(sxx * syy);
 }
 
+namespace {
+
+double IoU(const sim::BoxPx& t, const Eigen::Vector4i& b) {
+  const int ix = std::min(t.x1, b[2]) - std::max(t.x0, b[0]) + 1;
+  const int iy = std::min(t.y1, b[3]) - std::max(t.y0, b[1]) + 1;
+  if (ix <= 0 || iy <= 0) return 0.0;
+  const double inter = static_cast<double>(ix) * iy;
+  const double uni = static_cast<double>(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) +
+                     static_cast<double>(b[2] - b[0] + 1) * (b[3] - b[1] + 1) - inter;
+  return inter / uni;
+}
+
+/// Which agents a box detection matches, IoU ≥ 0.5, one to one, greedily by IoU. `amodal`: the
+/// amodal box clipped to the w × h image (the visible box where silhouettes were not computed);
+/// else the box of the visible pixels.
+std::vector<bool> BoxHits(const sim::TruthFrame& truth, const perception::PerceptionOutput& out,
+                          bool amodal, int w, int h) {
+  const int n = static_cast<int>(truth.agents.size());
+  struct Pair { double iou; int agent, det; };
+  std::vector<Pair> pairs;
+  for (int a = 0; a < n; ++a) {
+    const sim::AgentTruth& agent = truth.agents[a];
+    if (!agent.active || agent.box.empty()) continue;
+    sim::BoxPx t = agent.box;
+    if (amodal && !agent.amodal_box.empty()) {
+      t = agent.amodal_box;
+      t.x0 = std::max(t.x0, 0), t.y0 = std::max(t.y0, 0);
+      t.x1 = std::min(t.x1, w - 1), t.y1 = std::min(t.y1, h - 1);
+    }
+    for (size_t d = 0; d < out.detections.size(); ++d) {
+      if (!out.detections[d].box_px) continue;
+      const double iou = IoU(t, *out.detections[d].box_px);
+      if (iou >= 0.5) pairs.push_back({iou, a, static_cast<int>(d)});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+    return x.iou != y.iou ? x.iou > y.iou : x.det != y.det ? x.det < y.det : x.agent < y.agent;
+  });
+  std::vector<bool> hit(n, false), used(out.detections.size(), false);
+  for (const Pair& p : pairs)
+    if (!hit[p.agent] && !used[p.det]) hit[p.agent] = used[p.det] = true;
+  return hit;
+}
+
+}  // namespace
+
 CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& agent_index,
                                 const perception::PerceptionOutput& out,
                                 const CrowdScoringConfig& config) {
@@ -80,31 +126,14 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
       ++votes[a][f.group];
   }
   // Box detectors (no flow): a person is detected when a box matches theirs, IoU ≥ 0.5, one to
-  // one, greedily by IoU (the PASCAL VOC criterion).
-  std::vector<bool> box_hit(n, false);
-  if (flow.empty()) {
-    struct Pair { double iou; int agent, det; };
-    std::vector<Pair> pairs;
-    for (int a = 0; a < n; ++a) {
-      const sim::BoxPx& t = truth.agents[a].box;
-      if (!truth.agents[a].active || t.empty()) continue;
-      for (size_t d = 0; d < out.detections.size(); ++d) {
-        if (!out.detections[d].box_px) continue;
-        const Eigen::Vector4i& b = *out.detections[d].box_px;
-        const int ix = std::min(t.x1, b[2]) - std::max(t.x0, b[0]) + 1;
-        const int iy = std::min(t.y1, b[3]) - std::max(t.y0, b[1]) + 1;
-        if (ix <= 0 || iy <= 0) continue;
-        const double inter = static_cast<double>(ix) * iy;
-        const double uni = static_cast<double>(t.x1 - t.x0 + 1) * (t.y1 - t.y0 + 1) +
-                           static_cast<double>(b[2] - b[0] + 1) * (b[3] - b[1] + 1) - inter;
-        if (inter / uni >= 0.5) pairs.push_back({inter / uni, a, static_cast<int>(d)});
-      }
-    }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) { return x.iou > y.iou; });
-    std::vector<bool> used(out.detections.size(), false);
-    for (const Pair& p : pairs)
-      if (!box_hit[p.agent] && !used[p.det]) box_hit[p.agent] = used[p.det] = true;
-  }
+  // one (the PASCAL VOC criterion), against the amodal box clipped to the image (what an
+  // annotator draws for a partly hidden person: docs/crowd_flow.md); the match against the box
+  // of the visible pixels alone is kept beside it.
+  const bool boxes = flow.empty();
+  const std::vector<bool> box_hit = boxes ? BoxHits(truth, out, true, agent_index.cols, agent_index.rows)
+                                          : std::vector<bool>(n, false);
+  const std::vector<bool> visible_box_hit =
+      boxes ? BoxHits(truth, out, false, agent_index.cols, agent_index.rows) : std::vector<bool>(n, false);
   std::vector<int> method_label, truth_label;
   for (int a = 0; a < n; ++a) {
     const sim::AgentTruth& t = truth.agents[a];
@@ -133,6 +162,10 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
       if (detected) c.detected += t.persons;
       if (covered) c.covered += t.persons;
     };
+    if (seen && boxes) {
+      s.visible_boxes.people += t.persons;
+      if (visible_box_hit[a]) s.visible_boxes.detected += t.persons, s.visible_boxes.covered += t.persons;
+    }
     if (!seen) {
       add(s.hidden);
       if (t.moving) add(s.hidden_moving);
@@ -248,6 +281,7 @@ CrowdSummary SummariseCrowd(const std::vector<CrowdFrameScore>& frames,
   u.moving = Shares(frames, &CrowdFrameScore::moving);
   u.hidden = Shares(frames, &CrowdFrameScore::hidden);
   u.hidden_moving = Shares(frames, &CrowdFrameScore::hidden_moving);
+  u.visible_boxes = Shares(frames, &CrowdFrameScore::visible_boxes);
   std::vector<double> truth, covered, detected;
   double polygon = 0, empty = 0, ari = 0;
   for (const CrowdFrameScore& f : frames) {

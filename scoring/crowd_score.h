@@ -80,6 +80,9 @@ struct CrowdFrameScore {
   GroupCounts moving;  ///< Of it, the moving (AgentTruth::moving).
   GroupCounts hidden;  ///< In range and view, below min_visible_share.
   GroupCounts hidden_moving;
+  /// Box detectors: the population detected by boxes matched to the visible pixels' box instead
+  /// of the amodal one (empty for flow methods).
+  GroupCounts visible_boxes;
   std::array<int, kVisibilityBands> band_people{}, band_detected{}, band_covered{};
   double polygon_area_m2 = 0;  ///< Union of the groups' occlusion polygons.
   double empty_area_m2 = 0;    ///< Of it, farther than person_radius_m from every person.
@@ -112,6 +115,7 @@ struct CrowdSummary {
   GroupShares moving;         ///< The moving of them: the method's own population.
   GroupShares hidden;         ///< In view but hidden; covered = by a polygon (or detected).
   GroupShares hidden_moving;
+  GroupShares visible_boxes;  ///< Box detectors: `all` with boxes matched to the visible box.
   /// False when some frame had no silhouettes: then `hidden`, `hidden_moving` and the bands are
   /// not scored and visibility_note says why (one line, for the summary and report.json).
   bool visibility_computed = true;

@@ -114,6 +114,31 @@ TEST(CrowdScoreTest, BoxDetectorsMatchByIntersectionOverUnion) {
   EXPECT_EQ(ScoreCrowdFrame(t, cv::Mat(100, 100, CV_32S, cv::Scalar(-1)), out, {}).all.detected, 0);
 }
 
+// A full-body box on a person whose lower half is hidden behind someone: against the amodal box
+// (the whole silhouette, clipped to the image) it matches; against the box of the visible top
+// half (IoU = 20·20 / 20·40 = 0.5 would need the box to be exactly that half) the full box
+// reaches only 0.5 · 0.95 and misses. An amodal box reaching past the image's bottom edge is
+// clipped to the image before the IoU.
+TEST(CrowdScoreTest, BoxesMatchTheAmodalBoxAndTheVisibleBoxFigureIsKept) {
+  sim::TruthFrame t;
+  t.agents = {Person(1, {2, 0}, -1)};
+  t.agents[0].visibility = 0.45;
+  t.agents[0].box = {10, 10, 29, 29};         // the visible top half, 20 × 20
+  t.agents[0].amodal_box = {10, 10, 29, 109};  // the whole body, past the 100-row image
+  perception::PerceptionOutput out;
+  perception::Detection full;
+  full.box_px = Eigen::Vector4i(10, 11, 29, 99);  // the full body inside the image: IoU 89/90
+  out.detections = {full};
+  const CrowdFrameScore s = ScoreCrowdFrame(t, cv::Mat(100, 100, CV_32S, cv::Scalar(-1)), out, {});
+  EXPECT_EQ(s.all.people, 1);
+  EXPECT_EQ(s.all.detected, 1) << "matched against the amodal box clipped to the image";
+  EXPECT_EQ(s.visible_boxes.people, 1);
+  EXPECT_EQ(s.visible_boxes.detected, 0) << "IoU with the visible half: 19 x 20 / (20 x 20 + 20 x 89 - 380)";
+  const CrowdSummary u = SummariseCrowd({s});
+  EXPECT_EQ(u.visible_boxes.detected_share, 0.0);
+  EXPECT_EQ(u.all.detected_share, 1.0);
+}
+
 // Seed 000 gives the share of people captured per frame, averaged over frames (Sec. 6.1–6.2);
 // the pooled share weighs crowded frames more. Frames without people do not count.
 TEST(CrowdScoreTest, PerFrameShareAveragedOverFramesWithPeople) {
