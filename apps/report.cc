@@ -115,6 +115,72 @@ json CrowdJson(const RunResult& run) {
 
 }  // namespace
 
+std::string MethodHealth::MostCommonReason() const {
+  std::string best;
+  int most = 0;
+  for (const auto& [why, n] : why_nothing)
+    if (n > most) best = why, most = n;
+  return best;
+}
+
+MethodHealth HealthOf(const MethodRun& m, const RunResult& run) {
+  MethodHealth h;
+  for (size_t f = 0; f < m.outputs.size(); ++f) {
+    const perception::PerceptionOutput& out = m.outputs[f];
+    ++h.frames;
+    if (out.detections.empty() && out.groups.empty()) {
+      ++h.frames_with_nothing;
+      ++h.why_nothing[out.health.why_nothing.empty() ? "no reason given" : out.health.why_nothing];
+    }
+    if (out.health.ground_plane) h.ground_plane_frames = std::max(h.ground_plane_frames, 0) + *out.health.ground_plane;
+    const scoring::FrameScore& s = m.scores[f];
+    h.required += s.agents_required;
+    h.optional += s.agents_optional;
+    for (const sim::AgentTruth& a : run.truth[f].agents) {
+      if (!a.active) continue;
+      h.in_view += a.visible_px > 0;
+      h.hidden += a.visible_px <= 0 && a.unoccluded_px > 0;
+    }
+  }
+  return h;
+}
+
+std::string HealthWarnings(const RunResult& run) {
+  std::string o;
+  for (const MethodRun& m : run.methods) {
+    const MethodHealth h = HealthOf(m, run);
+    if (h.frames > 0 && 2 * h.frames_with_nothing > h.frames) {
+      o += Format("warning: %s gave nothing in %d of %d frames (most often: %s)", m.name.c_str(),
+                  h.frames_with_nothing, h.frames, h.MostCommonReason().c_str());
+      if (h.ground_plane_frames >= 0)
+        o += Format("; ground plane found in %d frames", h.ground_plane_frames);
+      o += "\n";
+    }
+    // The people a method is held to: a small share of those in view means the figures speak
+    // for few of them (barely visible, or without valid depth: dark clothes, far away).
+    if (h.in_view >= 10 && h.required < 0.3 * h.in_view) {
+      o += Format("warning: %s was held to %ld of %ld agent-frames in view (%.0f%%); the rest were "
+                  "barely visible or without valid depth\n",
+                  m.name.c_str(), h.required, h.in_view, 100.0 * h.required / h.in_view);
+    }
+  }
+  return o;
+}
+
+std::string HealthCsv(const RunResult& run) {
+  std::ostringstream o;
+  o << "frame,method,detections,groups,ground_plane,points_used,why_nothing\n";
+  for (const MethodRun& m : run.methods) {
+    for (size_t f = 0; f < m.outputs.size(); ++f) {
+      const perception::PerceptionOutput& out = m.outputs[f];
+      const std::string plane = !out.health.ground_plane ? "" : *out.health.ground_plane ? "1" : "0";
+      o << Format("%d,%s,%zu,%zu,%s,%d,%s\n", m.scores[f].frame, m.name.c_str(), out.detections.size(),
+                  out.groups.size(), plane.c_str(), out.health.points_used, out.health.why_nothing.c_str());
+    }
+  }
+  return o.str();
+}
+
 RobotRun RobotRunOf(const RunResult& run) {
   RobotRun r;
   for (const sim::TruthFrame& f : run.truth) {
@@ -217,7 +283,17 @@ std::string ReportJson(const RunResult& run) {
                  {"precision", num(c.changes.precision)}, {"recall", num(c.changes.recall)},
                  {"window_s", 1.0}}}};
     }
+    const MethodHealth h = HealthOf(m, run);
+    json reasons = json::object();
+    for (const auto& [why, n] : h.why_nothing) reasons[why] = n;
+    const json health = {{"frames_with_nothing", h.frames_with_nothing},
+                         {"why_nothing", reasons},
+                         {"ground_plane_frames", h.ground_plane_frames >= 0 ? json(h.ground_plane_frames) : json(nullptr)},
+                         {"agent_frames",
+                          {{"in_view", h.in_view}, {"required", h.required},
+                           {"optional", h.optional}, {"hidden", h.hidden}}}};
     methods.push_back({{"name", m.name},
+                       {"health", health},
                        {"groups", crowd},
                        {"frames", u.frames},
                        {"tp", u.tp}, {"fp", u.fp}, {"fn", u.fn}, {"ignored", u.ignored},
@@ -474,6 +550,7 @@ std::string SummaryTable(const RunResult& run) {
       o << (i ? ", " : " ") << reasons[i].second << Format(" %.2f%%", 100 * reasons[i].first);
     o << " of all pixels\n";
   }
+  o << HealthWarnings(run);
   const RobotRun robot = RobotRunOf(run);
   o << Format("robot: %s, drove %.1f m", std::string(config::NameOf(robot::kMotionNames, s.world.robot.motion)).c_str(),
               robot.distance_m);

@@ -1,4 +1,5 @@
 #pragma once
+#include <map>
 // Text forms of a run: machine-readable files and the tables printed on the terminal.
 
 #include <string>
@@ -30,6 +31,23 @@ struct RobotRun {
   double final_heading_error_deg = 0.0, max_heading_error_deg = 0.0;
 };
 RobotRun RobotRunOf(const RunResult& run);
+
+/// A method's health over the run (perception::Health per frame) and the set it was held to.
+struct MethodHealth {
+  int frames = 0;
+  int frames_with_nothing = 0;            ///< No detection and no group.
+  std::map<std::string, int> why_nothing;  ///< Reason → frames.
+  int ground_plane_frames = -1;           ///< Frames it found a ground plane; −1: needs none.
+  long required = 0, optional = 0, hidden = 0;  ///< Agent-frames (scoring's classes).
+  long in_view = 0;  ///< Agent-frames with a visible pixel.
+  std::string MostCommonReason() const;
+};
+MethodHealth HealthOf(const MethodRun& method, const RunResult& run);
+/// The summary's warnings: a method that gave nothing in most frames (and why), a required set
+/// that is a small share of the people in view. Empty when there is nothing to say.
+std::string HealthWarnings(const RunResult& run);
+/// Per frame and method: detections, ground plane found, points used, why it gave nothing.
+std::string HealthCsv(const RunResult& run);
 
 std::string ReportJson(const RunResult& run);
 /// Per frame: the robot's true and odometry poses, speed, distance, waits and clearance.

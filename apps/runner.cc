@@ -280,6 +280,7 @@ void WriteResults(const RunResult& run, const fs::path& out) {
   WriteFileAtomic(out / "group_events.csv", GroupEventsCsv(run));
   WriteFileAtomic(out / "crowd.csv", CrowdCsv(run));
   WriteFileAtomic(out / "robot.csv", RobotCsv(run));
+  WriteFileAtomic(out / "health.csv", HealthCsv(run));
   WriteFileAtomic(out / "detections.csv", DetectionsCsv(run));
   WriteFileAtomic(out / "timings.csv", TimingsCsv(run));
   const bool any = !run.methods.empty();

@@ -36,6 +36,13 @@ struct Group {
   Eigen::Vector2d velocity_W{0, 0};
 };
 
+/// How the frame went for the method: what its result rests on and, when it gave nothing, why.
+struct Health {
+  std::optional<bool> ground_plane;  ///< Found in this frame (methods that need one).
+  int points_used = 0;               ///< Points, vectors or windows the result rests on.
+  std::string why_nothing;           ///< Empty when it gave detections or groups.
+};
+
 struct PerceptionOutput {
   std::vector<Detection> detections;
   std::vector<Group> groups;
@@ -47,6 +54,7 @@ struct PerceptionOutput {
   std::map<std::string, int> counts;
   /// Estimated floor plane n·p + d = 0 in the camera frame, when the method estimates one.
   std::optional<Eigen::Vector4d> ground_C;
+  Health health;
   /// The method's own output, of a type its folder declares (empty when it has none).
   std::any extension;
 

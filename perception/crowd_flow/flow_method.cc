@@ -226,6 +226,7 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
   const std::optional<Eigen::Vector4d> plane =
       ground_.Update(FinitePoints(current), ground_plane::UpInCamera(current.X_WC));
   if (plane) out.ground_C = *plane;
+  out.health.ground_plane = plane.has_value();
   out.stage_ms["ground"] = sw.Lap();
 
   cv::Mat grey;
@@ -260,6 +261,11 @@ perception::PerceptionOutput CrowdFlowMethod::Process(const render::SensorFrame&
   previous_grey_ = grey;
   previous_lab_ = lab;
   previous_index_ = current.index;
+  out.health.points_used = out.counts.count("flow_vectors") ? out.counts.at("flow_vectors") : 0;
+  if (!have_previous) out.health.why_nothing = "first frame (flow needs two)";
+  else if (!plane) out.health.why_nothing = "no ground plane yet";
+  else if (out.health.points_used == 0) out.health.why_nothing = "no flow vector on the floor";
+  else if (out.groups.empty()) out.health.why_nothing = "no group of coherent motion";
   return out;
 }
 

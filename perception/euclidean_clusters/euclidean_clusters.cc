@@ -181,9 +181,14 @@ PerceptionOutput EuclideanClusters::Process(const render::SensorFrame& frame,
 
   // 3. Ground plane.
   const Eigen::Vector3d up_C = ground_plane::UpInCamera(frame.X_WC);
-  if (auto plane = ground_plane::FitGroundPlane(down, up_C, config_.ground)) last_plane_C_ = plane->coefficients_C;
+  const auto fitted = ground_plane::FitGroundPlane(down, up_C, config_.ground);
+  if (fitted) last_plane_C_ = fitted->coefficients_C;
+  out.health.ground_plane = fitted.has_value();
   out.stage_ms["ground"] = sw.Lap();
-  if (!last_plane_C_) return out;
+  if (!last_plane_C_) {
+    out.health.why_nothing = "no ground plane found";
+    return out;
+  }
   const Eigen::Vector4d plane = *last_plane_C_;
   out.ground_C = plane;
 
@@ -205,6 +210,7 @@ PerceptionOutput EuclideanClusters::Process(const render::SensorFrame& frame,
   out.stage_ms["clusters"] = sw.Lap();
   out.counts["points_above_floor"] = static_cast<int>(above->size());
   out.counts["clusters"] = static_cast<int>(clusters.size());
+  out.health.points_used = static_cast<int>(above->size());
 
   // 6. Merge clusters close on the floor (union–find over centroids).
   struct Blob {
@@ -262,6 +268,10 @@ PerceptionOutput EuclideanClusters::Process(const render::SensorFrame& frame,
     out.detections.push_back(d);
   }
   out.stage_ms["detect"] = sw.Lap();
+  if (out.detections.empty()) {
+    out.health.why_nothing = above->empty() ? "no points above the floor"
+                                            : "no cluster of a person's size and height";
+  }
   return out;
 }
 

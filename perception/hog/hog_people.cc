@@ -94,6 +94,11 @@ PerceptionOutput HogPeople::Process(const render::SensorFrame& current, const re
   }
   out.counts["boxes"] = static_cast<int>(boxes.size());
   out.stage_ms["place"] = sw.Lap();
+  out.health.points_used = static_cast<int>(boxes.size());
+  if (out.detections.empty()) {
+    out.health.why_nothing = boxes.empty() ? "no window passed the detector"
+                                           : "every box left the image or had no floor under it";
+  }
   return out;
 }
 

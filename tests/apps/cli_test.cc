@@ -37,6 +37,18 @@ TEST(CliTest, NegativeSpeedIsOutOfRange) {
   EXPECT_FALSE(fs::exists("/tmp/crowdbench_never"));
 }
 
+// A method that gives nothing says so: the up-pitched sensor sees no floor (every frame), and
+// the summary names the method, the frames and the reason.
+TEST(CliTest, AMethodThatGivesNothingIsNamedWithItsReason) {
+  const std::string out_dir = ::testing::TempDir() + "crowdbench_pitched_up";
+  const Result r = Crowdbench("run tests/data/scenarios/sensor_pitched_up.yaml --force --out " + out_dir);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: euclidean_clusters gave nothing in 6 of 6 frames (most often: no "
+                       "ground plane found); ground plane found in 0 frames"),
+            std::string::npos)
+      << r.out;
+}
+
 TEST(CliTest, MissingFileAndMalformedYaml) {
   Result r = Crowdbench("run tests/data/scenarios/no_such_file.yaml");
   EXPECT_NE(r.exit_code, 0);

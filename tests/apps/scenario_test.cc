@@ -2,6 +2,8 @@
 // Runs with the repository root as working directory (configs/, tests/data/ are relative).
 
 #include "apps/scenario.h"
+#include "apps/report.h"
+#include "apps/runner.h"
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -781,6 +783,51 @@ TEST(ScenarioCrowdTest, ValidCrowdScenarioParses) {
   EXPECT_EQ(c.social_force.fluctuation_mps2, 0.2);
   EXPECT_EQ(c.social_force.relaxation_time_s, crowds::SocialForceParams{}.relaxation_time_s);
   EXPECT_EQ(c.projection_iterations, 10);
+}
+
+}  // namespace
+}  // namespace crowdbench::apps
+
+namespace crowdbench::apps {
+namespace {
+
+// The summary's health warnings, on a run built by hand: ten people in view every frame; the
+// first method gives nothing in 3 of 4 frames (no ground plane) and is held to one person per
+// frame (4 of 40 agent-frames: below the 30 % the warning is for); the second gives a detection
+// every frame and is held to all ten. Only the first is warned about, twice.
+TEST(ReportTest, HealthWarnsOfAMethodThatGaveNothingAndOfASmallRequiredSet) {
+  RunResult run;
+  for (int f = 0; f < 4; ++f) {
+    sim::TruthFrame t;
+    t.index = f;
+    for (int a = 0; a < 10; ++a) {
+      sim::AgentTruth agent;
+      agent.id = a + 1;
+      agent.visible_px = agent.unoccluded_px = 500;
+      t.agents.push_back(agent);
+    }
+    run.truth.push_back(t);
+  }
+  for (const std::string name : {"weak", "healthy"}) {
+    MethodRun m;
+    m.name = name;
+    for (int f = 0; f < 4; ++f) {
+      perception::PerceptionOutput out;
+      scoring::FrameScore s;
+      s.frame = f;
+      s.agents_required = name == "weak" ? 1 : 10;
+      if (name == "healthy" || f == 3) out.detections.emplace_back();
+      else out.health.why_nothing = "no ground plane found", out.health.ground_plane = false;
+      m.outputs.push_back(out);
+      m.scores.push_back(s);
+    }
+    run.methods.push_back(m);
+  }
+  const std::string w = HealthWarnings(run);
+  EXPECT_NE(w.find("warning: weak gave nothing in 3 of 4 frames (most often: no ground plane found); "
+                   "ground plane found in 0 frames"), std::string::npos) << w;
+  EXPECT_NE(w.find("warning: weak was held to 4 of 40 agent-frames in view (10%)"), std::string::npos) << w;
+  EXPECT_EQ(w.find("healthy"), std::string::npos) << w;
 }
 
 }  // namespace
