@@ -129,7 +129,7 @@ CrowdFrameScore ScoreCrowdFrame(const sim::TruthFrame& truth, const cv::Mat& age
   // one (the PASCAL VOC criterion), against the amodal box clipped to the image (what an
   // annotator draws for a partly hidden person: docs/crowd_flow.md); the match against the box
   // of the visible pixels alone is kept beside it.
-  const bool boxes = flow.empty();
+  const bool boxes = own == nullptr;  // crowd_flow always carries its extension, flow or not
   const std::vector<bool> box_hit = boxes ? BoxHits(truth, out, true, agent_index.cols, agent_index.rows)
                                           : std::vector<bool>(n, false);
   const std::vector<bool> visible_box_hit =
