@@ -631,6 +631,11 @@ scoring::CrowdScoringConfig Scenario::CrowdScoring() const {
       render::Intrinsics::FromFovy(world.camera.fovy_deg, world.camera.width_px, world.camera.height_px);
   c.range_m = render::DepthSensor(sensor, k).Range().max_m;
   if (!std::isfinite(c.range_m)) c.range_m = 8.0;  // ideal: the hall's scale
+  // Seed 000 scores within its method's maximum depth (its comparison "set the maximum z
+  // distance [of the baseline] to match our method", Sec. 6.1): farther people are not its task.
+  c.range_m = std::min(c.range_m,
+                       method_configs.Get<perception::crowd_flow::CrowdFlowConfig>(
+                           perception::crowd_flow::kMethodName).max_range_m);
   return c;
 }
 

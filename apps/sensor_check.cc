@@ -71,9 +71,11 @@ struct Render {
   std::string gl;
 };
 
-Render RenderScene(DepthModel model, const std::string& targets, uint64_t seed) {
+Render RenderScene(DepthModel model, const std::string& targets, uint64_t seed,
+                   const std::vector<crowds::AgentSpec>& agents = {}) {
   render::FrameSourceConfig fc;
   fc.world = CalibrationWorld(model, targets);
+  fc.world.agents = agents;
   fc.sensor = ModelConfig(model, seed);
   fc.visibility = false;
   render::FrameSource source(fc);
@@ -92,6 +94,7 @@ render::SensorInputs Inputs(const Render& r) {
   in.ideal_depth_m = &r.images.ideal_depth_m;
   in.projector_depth_m = r.images.projector_depth_m.empty() ? nullptr : &r.images.projector_depth_m;
   in.ir_reflectance = r.images.ir_reflectance.empty() ? nullptr : &r.images.ir_reflectance;
+  in.ir_hair = r.images.ir_hair.empty() ? nullptr : &r.images.ir_hair;
   return in;
 }
 
@@ -273,7 +276,98 @@ ShadowRow MeasureBox(double z_box, double z_wall, const SensorCheckOptions& o,
   return row;
 }
 
+// A person of 1.75 m standing with the front of the torso `front_m` before the sensor, facing it.
+crowds::AgentSpec FacingPerson(double front_m) {
+  constexpr double kTorsoHalfDepth_m = 0.12;
+  crowds::AgentSpec a;
+  a.id = 1;
+  const double x = front_m + kTorsoHalfDepth_m;
+  a.path_m = {{x + 0.01, 0.0}, {x, 0.0}};  // a centimetre's walk towards the sensor: it faces it
+  a.height_m = 1.75;
+  return a;
+}
+
+// Share of `mask`'s pixels (CV_8U) that `why` marks invalid.
+void CountInvalid(const cv::Mat& why, const cv::Mat& mask, double* invalid, double* total) {
+  for (int y = 0; y < why.rows; ++y) {
+    const uint8_t* w = why.ptr<uint8_t>(y);
+    const uint8_t* m = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < why.cols; ++x)
+      if (m[x]) *total += 1, *invalid += w[x] != 0;
+  }
+}
+
+void MeasurePersonHoles(double front_m, const SensorCheckOptions& o, std::vector<HoleRow>* rows,
+                        std::vector<ReasonRow>* reasons) {
+  const crowds::AgentSpec person = FacingPerson(front_m);
+  const Render r = RenderScene(DepthModel::kKinectV1, "", o.seed, {person});
+  const render::DepthSensor sensor(ModelConfig(DepthModel::kKinectV1, o.seed), r.K);
+  const cv::Mat& ideal = r.images.ideal_depth_m;
+  cv::Mat body = r.images.agent_index == 0, inside, head(ideal.size(), CV_8U, cv::Scalar(0));
+  cv::erode(body, inside, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
+  // The head: above 0.87 of the stature (the camera is level at kCameraHeight_m).
+  for (int y = 0; y < ideal.rows; ++y)
+    for (int x = 0; x < ideal.cols; ++x) {
+      const double z_up = kCameraHeight_m - (y - r.K.cy) * ideal.at<float>(y, x) / r.K.fy;
+      if (inside.at<uint8_t>(y, x) && z_up > 0.87 * person.height_m) head.at<uint8_t>(y, x) = 1;
+    }
+  double in_bad = 0, in_total = 0, head_bad = 0, head_total = 0;
+  std::vector<double> count(render::kInvalidReasonCount, 0.0);
+  for (int f = 0; f < o.frames; ++f) {
+    ThrowIfInterrupted();
+    cv::Mat depth, why;
+    sensor.Apply(Inputs(r), f, &depth, &why);
+    AddReasons(why, &count);
+    CountInvalid(why, inside, &in_bad, &in_total);
+    CountInvalid(why, head, &head_bad, &head_total);
+  }
+  const std::string scene = Format("person %.1f m", front_m);
+  rows->push_back({"kinect_v1", scene, "inside the person", front_m,
+                   in_total > 0 ? in_bad / in_total : 0.0, cv::countNonZero(inside)});
+  rows->push_back({"kinect_v1", scene, "inside the head", front_m,
+                   head_total > 0 ? head_bad / head_total : 0.0, cv::countNonZero(head)});
+  reasons->push_back(Reasons("kinect_v1", scene, count));
+}
+
+void MeasureCornerHoles(double d, const SensorCheckOptions& o, std::vector<HoleRow>* rows) {
+  constexpr int kCorner_px = 64;
+  const Render r = RenderScene(DepthModel::kKinectV2, Panel("wall", d, 0.0, 4.0, 3.0), o.seed);
+  const render::DepthSensor sensor(ModelConfig(DepthModel::kKinectV2, o.seed), r.K);
+  const cv::Mat& ideal = r.images.ideal_depth_m;
+  cv::Mat corners(ideal.size(), CV_8U, cv::Scalar(0)), all(ideal.size(), CV_8U, cv::Scalar(1));
+  for (const cv::Point& at : {cv::Point(0, 0), cv::Point(ideal.cols - kCorner_px, 0),
+                              cv::Point(0, ideal.rows - kCorner_px),
+                              cv::Point(ideal.cols - kCorner_px, ideal.rows - kCorner_px)})
+    corners(cv::Rect(at.x, at.y, kCorner_px, kCorner_px)).setTo(1);
+  double c_bad = 0, c_total = 0, a_bad = 0, a_total = 0;
+  for (int f = 0; f < o.frames; ++f) {
+    ThrowIfInterrupted();
+    cv::Mat depth, why;
+    sensor.Apply(Inputs(r), f, &depth, &why);
+    CountInvalid(why, corners, &c_bad, &c_total);
+    CountInvalid(why, all, &a_bad, &a_total);
+  }
+  const std::string scene = Format("wall %.1f m", d);
+  rows->push_back({"kinect_v2", scene, "64 px corners", d, c_bad / c_total, cv::countNonZero(corners)});
+  rows->push_back({"kinect_v2", scene, "whole image", d, a_bad / a_total, cv::countNonZero(all)});
+}
+
 }  // namespace
+
+const std::vector<RealHoleFigure>& RealHoleFigures() {
+  // The sensor issue's measurements on real frames; five_people: ../shared/data/real-depth.
+  static const std::vector<RealHoleFigure> figures{
+      {"kinect_v1", "person 0.9 m", "inside the person", 0.0060, 0.0060, ""},
+      {"kinect_v1", "person 0.9 m", "inside the head", 0.026, 0.026, ""},
+      {"kinect_v1", "person 2.5 m", "inside the person", 0.0005, 0.0053,
+       ""},  // five_people, per person
+      {"kinect_v2", "wall 1.4 m", "64 px corners", 0.15, 0.33, ""},
+      {"kinect_v2", "wall 1.4 m", "whole image", 0.047, 0.047,
+       "the real frame's 4.7 % includes a desk before the wall (dark objects, the concave corner's "
+       "multipath); a bare wall has neither"},
+  };
+  return figures;
+}
 
 const std::vector<RealFrameFigure>& RealFrameFigures() {
   // The sensor issue's measurements: a Kinect v1 frame of a person's torso at 0.8–1.0 m, a
@@ -302,6 +396,10 @@ SensorCheckResult RunSensorCheck(const SensorCheckOptions& o) {
     for (const auto& [z_box, z_wall] : o.boxes_m)
       r.shadow.push_back(MeasureBox(z_box, z_wall, o, &r.reasons,
                                     r.box_reasons.empty() ? &r.box_reasons : nullptr));
+  if (std::find(o.models.begin(), o.models.end(), DepthModel::kKinectV1) != o.models.end())
+    for (double d : o.person_distances_m) MeasurePersonHoles(d, o, &r.holes, &r.reasons);
+  if (std::find(o.models.begin(), o.models.end(), DepthModel::kKinectV2) != o.models.end())
+    MeasureCornerHoles(1.4, o, &r.holes);
   return r;
 }
 
@@ -358,6 +456,29 @@ std::string SensorCheckTable(const SensorCheckResult& r) {
          "raw frames 0.60-0.76; sd: the band's spread over rows and frames)\n";
     o << "(right_lost_px: invalid pixels across the box's right edge per row, away from the shadow; "
          "right_none_rows: share of rows with none; real v1 frames: none in 0.68-0.73 of edges)\n";
+  }
+  if (!r.holes.empty()) {
+    o << "\nHoles where the geometry lets the sensor measure (share of the region invalid):\n";
+    o << Format("%-10s %-14s %-18s %8s %9s %15s %8s\n", "model", "scene", "region", "pixels",
+                "bench", "real", "verdict");
+    std::string notes;
+    for (const HoleRow& h : r.holes) {
+      std::string real = "-", verdict = "-";
+      for (const RealHoleFigure& f : RealHoleFigures())
+        if (f.model == h.model && f.scene == h.scene && f.region == h.region) {
+          real = f.lo == f.hi ? Format("%.4f", f.lo) : Format("%.4f-%.4f", f.lo, f.hi);
+          verdict = !f.not_comparable.empty()                              ? "note"
+                    : h.share >= 0.75 * f.lo && h.share <= 1.25 * f.hi ? "pass"
+                                                                       : "FAIL";
+          if (!f.not_comparable.empty()) notes += "(note: " + f.not_comparable + ")\n";
+        }
+      o << Format("%-10s %-14s %-18s %8d %9.4f %15s %8s\n", h.model.c_str(), h.scene.c_str(),
+                  h.region.c_str(), h.pixels, h.share, real.c_str(), verdict.c_str());
+    }
+    o << "(person: its silhouette less 3 px, facing the sensor; head: above 0.87 of the stature; "
+         "pass: within 25 % of the real figure or range; real: a v1 frame of a person at 0.8-1.0 m, "
+         "PCL's five_people at 1.8-3.1 m per person, a v2 frame of a wall at 1.4 m)\n"
+      << notes;
   }
   o << "\nInvalid pixels per reason (share of the image, all frames):\n";
   o << Format("%-10s %-24s", "model", "scene");

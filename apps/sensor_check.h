@@ -22,6 +22,8 @@ struct SensorCheckOptions {
   std::vector<double> wall_distances_m{0.55, 0.75, 1.0, 1.4, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0};
   std::vector<double> turned_distances_m{1.0, 2.0, 3.0};  ///< walls turned by 30° and 60°
   std::vector<std::pair<double, double>> boxes_m{{1.0, 2.0}, {1.0, 3.0}, {1.5, 4.0}, {2.0, 5.0}};
+  /// v1: a person's front at these distances (the real frames: 0.8–1.0 m, and 1.8–3.1 m).
+  std::vector<double> person_distances_m{0.9, 2.5};
   int frames = 40;  ///< the correlated noise has few independent samples per frame
   uint64_t seed = 1;
 };
@@ -71,6 +73,27 @@ struct ShadowRow {
   double clean_side_zero_share = 0;
 };
 
+/// Holes: the invalid pixels of a region where the geometry would let the sensor measure. A
+/// person standing before the sensor, facing it (v1): inside the person (its silhouette less
+/// 3 px, so that the edges do not count) and inside its head (above 0.87 of the stature); a wall
+/// filling the image (v2): its four 64 × 64 px corners and the whole image. Held against real
+/// frames' figures (RealHoleFigures).
+struct HoleRow {
+  std::string model, scene, region;
+  double distance_m = 0;
+  double share = 0;  ///< of the region's pixels, over the frames
+  int pixels = 0;    ///< the region's size in one frame
+};
+
+/// A real frame's figure for a HoleRow: a single figure (lo = hi) or the range over several
+/// people. `not_comparable`: why the bench's scene cannot reproduce it (empty: it can).
+struct RealHoleFigure {
+  std::string model, scene, region;
+  double lo, hi;
+  std::string not_comparable;
+};
+const std::vector<RealHoleFigure>& RealHoleFigures();
+
 struct ReasonRow {
   std::string model, scene;
   std::map<std::string, double> share;  ///< per InvalidReasonName, of all pixels
@@ -79,6 +102,7 @@ struct ReasonRow {
 struct SensorCheckResult {
   std::vector<NoiseRow> noise;
   std::vector<ShadowRow> shadow;
+  std::vector<HoleRow> holes;
   std::vector<ReasonRow> reasons;
   cv::Mat box_reasons;  ///< reason picture of the first box scene (v1), for people
   std::string gl_renderer;

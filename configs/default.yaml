@@ -28,15 +28,15 @@ sensor:
   pitch_deg: -8.0        # negative looks down
   fovy_deg: 45.6
   kinect_v1:             # every effect on/off with its parameters: docs/sensor.md
-    range: {min_m: 0.5, max_m: 6.0}
+    range: {min_m: 0.5, max_m: 10.0}   # max_m: the driver's clipping
     axial_noise: true      # Nguyen et al. 2012, with the angle term
     lateral_noise: true
     quantisation: true     # disparity in 1/8 px, baseline 7.5 cm
     projector_shadow: true # from a second depth render at the IR projector
     edge: {enabled: true, radius_px: 1, jump_ratio: 0.05}
     grazing: {enabled: true, limit_deg: 8}
-    dark_material: {enabled: true, min_return: 0.001}
-    dropout: {enabled: false, probability: 0.002}
+    dark_material: {enabled: true, min_return: 0.001, speckle_grains: 8}
+    dropout: {enabled: true, probability: 0.002, hair_probability: 0.20}  # isolated holes
   color: {noise: true, motion_blur: false}
 
 agents:

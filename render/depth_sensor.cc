@@ -123,12 +123,63 @@ struct Incidence {
 
 namespace {
 
-// Whether a pixel showing reflectance `refl` at 1/z = inv_z returns too little IR: a ramp from
-// always (return ≤ m) to never (return ≥ 2m). `u` uniform in (0, 1).
-inline bool DarkDrop(float refl, float inv_z, float min_return, float u) {
-  const float ret = refl * inv_z * inv_z;
-  if (ret >= 2.0f * min_return) return false;
-  return ret <= min_return || u < (2.0f * min_return - ret) / min_return;
+// The share of pixels lost when the return averages `grains` exponential speckle grains and
+// x = N · min_return / return (DarkMaterialConfig): P(N, x), the regularised lower incomplete
+// gamma function, for whole N the Poisson tail 1 − e^(−x) Σ_{k<N} x^k / k!.
+double SpeckleLoss(int grains, double x) {
+  if (!(x < 700.0)) return 1.0;  // nothing comes back (a zero reflectance included)
+  double term = 1.0, sum = 1.0;
+  for (int k = 1; k < grains; ++k) term *= x / k, sum += term;
+  return std::clamp(1.0 - std::exp(-x) * sum, 0.0, 1.0);
+}
+
+// The return (in units of min_return) above which the loss is below a 16-bit draw's resolution.
+double NegligibleDarkLossReturn(int grains) {
+  double lo = 1e-6, hi = 1.0;  // x where the loss falls below 2^-17, by bisection on log x
+  for (int i = 0; i < 60; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (SpeckleLoss(grains, mid) < 0x1.0p-17 ? lo : hi) = mid;
+  }
+  return grains / lo;
+}
+
+// Whether a pixel whose return is `ret` (reflectance × illumination / z²) is lost as too dark;
+// `negligible_ret` from NegligibleDarkLossReturn × min_return. `draw` gives a uniform in (0, 1),
+// called only where the loss is neither negligible nor certain.
+template <typename Draw>
+inline bool DarkDrop(float ret, float min_return, float negligible_ret, int grains, Draw draw) {
+  if (ret >= negligible_ret) return false;
+  const float loss = static_cast<float>(SpeckleLoss(grains, grains * min_return / std::max(ret, 1e-30f)));
+  return loss >= 1.0f || draw() < loss;
+}
+
+// Independent losses of small per-pixel probabilities p_i along a row at one draw per loss: each
+// pixel uses up −ln(1 − p_i) of an exponential budget, and the one that exhausts it is lost and a
+// fresh budget drawn. The exponential is memoryless, so P(lost) = 1 − e^(ln(1 − p_i)) = p_i
+// exactly, independently of the other pixels.
+class HoleCountdown {
+ public:
+  explicit HoleCountdown(uint64_t seed) : rng_(seed) { Refill(); }
+  bool Lose(float hazard) {
+    left_ -= hazard;
+    if (left_ > 0.0f) return false;
+    Refill();
+    return true;
+  }
+  /// −ln(1 − p), the hazard of a loss of probability p.
+  static float Hazard(double p) { return p >= 1.0 ? 1e30f : static_cast<float>(-std::log1p(-p)); }
+
+ private:
+  void Refill() { left_ = static_cast<float>(-std::log(1.0 - rng_.Uniform())); }
+  Rng rng_;
+  float left_ = 0.0f;
+};
+
+// The hazard of a hole in hair at 1/z = inv_z: hair_probability × (1 m / z)², at most 1
+// (DropoutConfig).
+inline float HairHazard(float hair_probability, float inv_z) {
+  const float p = hair_probability * inv_z * inv_z;
+  return p >= 1.0f ? 1e30f : -std::log1p(-p);
 }
 
 // The per-pixel thresholds both Kinect models share, as the loops use them.
@@ -137,13 +188,15 @@ struct EffectLimits {
   float jump_ratio;    ///< depth edge
   float sin2_grazing;  ///< cos²θ below this is within the grazing limit of edge-on
   float min_return;    ///< dark material
+  float negligible_return;  ///< above it no dark loss
 };
 EffectLimits Limits(const RangeLimits& r, const EdgeConfig& e, const GrazingConfig& g,
                     const DarkMaterialConfig& d) {
   const double s = std::sin(g.limit_deg * M_PI / 180.0);
   return {r.enabled ? static_cast<float>(r.min_m) : 0.0f,
           r.enabled ? static_cast<float>(r.max_m) : 1e30f, static_cast<float>(e.jump_ratio),
-          static_cast<float>(s * s), static_cast<float>(d.min_return)};
+          static_cast<float>(s * s), static_cast<float>(d.min_return),
+          static_cast<float>(d.min_return * NegligibleDarkLossReturn(d.speckle_grains))};
 }
 
 }  // namespace
@@ -225,6 +278,7 @@ DepthSensorConfig DepthSensorConfig::AllOff(DepthModel model) {
   c.kinect_v2.output_step_m = 0.0;
   c.kinect_v1.correlated_share = c.kinect_v2.correlated_share = 0.0;  // white when turned on
   c.kinect_v2.systematic_error_m = 0.0;
+  c.kinect_v2.illumination_exponent = 0.0;
   c.color.enabled = c.color.motion_blur = false;
   return c;
 }
@@ -263,6 +317,16 @@ DepthSensor::DepthSensor(const DepthSensorConfig& config, const Intrinsics& intr
     SmoothNoise(intrinsics_.width, intrinsics_.height, k2.systematic_cell_px)
         .Draw(Mix64(config_.seed ^ 0x5E5Eull), &device_error_m_);
     device_error_m_ *= k2.systematic_error_m;
+  }
+  if (v2 && k2.illumination_exponent > 0.0) {
+    // cos α = 1 / √(1 + x̂² + ŷ²) for the ray through pixel (u, v).
+    illumination_.create(intrinsics_.height, intrinsics_.width, CV_32F);
+    for (int r = 0; r < intrinsics_.height; ++r)
+      for (int c = 0; c < intrinsics_.width; ++c) {
+        const double x = (c - intrinsics_.cx) / intrinsics_.fx, y = (r - intrinsics_.cy) / intrinsics_.fy;
+        illumination_.at<float>(r, c) =
+            static_cast<float>(std::pow(1.0 + x * x + y * y, -0.5 * k2.illumination_exponent));
+      }
   }
   if (config_.color.enabled) {
     // ICL-NUIM (Handa et al. 2014): I' = I + √I σ_s N + σ_c N; the two Gaussians add to one of
@@ -353,6 +417,9 @@ void DepthSensor::Apply(const SensorInputs& in, int frame_index, cv::Mat* depth_
   if (in.ir_reflectance)
     CB_CHECK(in.ir_reflectance->type() == CV_32F && in.ir_reflectance->size() == ideal.size(),
              "DepthSensor::Apply: ir_reflectance must be CV_32F of the depth's size");
+  if (in.ir_hair)
+    CB_CHECK(in.ir_hair->type() == CV_8U && in.ir_hair->size() == ideal.size(),
+             "DepthSensor::Apply: ir_hair must be CV_8U of the depth's size");
   depth_m->create(ideal.size(), CV_32F);
   reason->create(ideal.size(), CV_8U);
   const uint64_t frame_seed = Mix64(config_.seed ^ Mix64(static_cast<uint64_t>(frame_index) + 1));
@@ -377,12 +444,13 @@ struct KinectV1Frame {
   const cv::Mat& disparity;  // b f / z (px), 0 where nothing was hit
   const cv::Mat* projector;  // depth seen from the IR projector (null: no shadow)
   const cv::Mat* reflectance;  // IR reflectance (null: no dark material)
+  const cv::Mat* hair;         // nonzero on hair (null: none)
   const cv::Mat* local_min;  // ideal depth's minimum and maximum around each pixel (null: no edges)
   const cv::Mat* local_max;
   cv::Mat* depth_m;
   cv::Mat* reason;
   int w, h;
-  float zmin, zmax, jump, sin2_limit, min_return;
+  float zmin, zmax, jump, sin2_limit, min_return, negligible_return;
   float bf, inv_bf, step, inv_step;
   bool reduce;      // the Gaussian is reduced by the lattice's variance
   bool need_angle;  // the incidence angle is used
@@ -394,11 +462,15 @@ struct KinectV1Frame {
   const float* q8;   // 256 normal quantiles (lateral offsets)
   const cv::Mat* field;  // this frame's smooth noise (null: white axial noise only)
   float white, smooth;   // weights of the white draw and of the field: √(1 − share), √share
+  int grains;            // speckle grains of the dark-material law
+  float hole_hazard;       // isolated holes (0: none)
+  float hair_probability;  // hair's at 1 m (falls as 1/z²)
 };
 
 // One image row of the Kinect v1 model: its inputs and outputs.
 struct KinectV1Row {
   const float *z_in, *d_in, *proj, *refl, *lo, *hi, *cos2;
+  const uint8_t* hair;
   float* z_out;
   uint8_t* why;
   float matched;  // this row's share of a shadow band, from its lit side, that measures valid
@@ -421,7 +493,7 @@ void DisparityImage(const cv::Mat& ideal, float bf, cv::Mat* disparity) {
 
 // Why pixel c of a row is invalid before any noise — the first reason that applies, in the order
 // of InvalidReason — or kValid. `chance` gives the draws taken only where a probability is in
-// play (dark ramp, dropout).
+// play (clean side, shadow, dark material); `holes` the isolated holes.
 // An edge pixel on the side of a silhouette away from the projector shadow (the nearer surface to
 // its left, or the farther one to its right, and neither the other way round) is kept with
 // probability 1 − clean_side_edge_share: the correlation window still matches there.
@@ -457,7 +529,7 @@ inline bool InMatchedPart(const KinectV1Frame& f, const KinectV1Row& row, int c,
 }
 
 inline InvalidReason KinectV1Invalid(const KinectV1Frame& f, const KinectV1Row& row, int c,
-                                     Rng& chance) {
+                                     Rng& chance, HoleCountdown& holes) {
   // The projector shadow: a point at depth z seen in column u is lit through projector column
   // u' = u − b f / z of the same row (pure x offset, same intrinsics), at the same planar depth.
   // Something nearer there by more than this share of z hides it from the projector.
@@ -485,13 +557,13 @@ inline InvalidReason KinectV1Invalid(const KinectV1Frame& f, const KinectV1Row& 
   if (bad == InvalidReason::kValid && f.k.grazing.enabled && row.cos2[c] < f.sin2_limit)
     bad = InvalidReason::kGrazing;
   if (bad == InvalidReason::kValid && row.refl) {
-    const float inv_z = d0 * f.inv_bf, ret = row.refl[c] * inv_z * inv_z;
-    if (ret < 2.0f * f.min_return &&
-        (ret <= f.min_return || Unit16(chance.Next()) < (2.0f * f.min_return - ret) / f.min_return))
+    const float inv_z = d0 * f.inv_bf;
+    if (DarkDrop(row.refl[c] * inv_z * inv_z, f.min_return, f.negligible_return, f.grains,
+                 [&] { return Unit16(chance.Next()); }))
       bad = InvalidReason::kDarkMaterial;
   }
-  if (bad == InvalidReason::kValid && f.k.dropout.enabled &&
-      Unit16(chance.Next()) < f.k.dropout.probability)
+  if (bad == InvalidReason::kValid &&
+      holes.Lose(row.hair && row.hair[c] ? HairHazard(f.hair_probability, d0 * f.inv_bf) : f.hole_hazard))
     bad = InvalidReason::kDropout;
   return bad;
 }
@@ -555,6 +627,7 @@ void KinectV1ApplyRow(const KinectV1Frame& f, uint64_t frame_seed, int r, float*
                       const float* zeros) {
   Rng rng(RowSeed(frame_seed, r, 0xD1));
   Rng chance(RowSeed(frame_seed, r, 0xD3));
+  HoleCountdown holes(RowSeed(frame_seed, r, 0xD5));
   const KinectV1Row row{f.ideal.ptr<float>(r),
                         f.disparity.ptr<float>(r),
                         f.projector ? f.projector->ptr<float>(r) : nullptr,
@@ -562,6 +635,7 @@ void KinectV1ApplyRow(const KinectV1Frame& f, uint64_t frame_seed, int r, float*
                         f.local_min ? f.local_min->ptr<float>(r) : nullptr,
                         f.local_max ? f.local_max->ptr<float>(r) : nullptr,
                         cos2_row,
+                        f.hair ? f.hair->ptr<uint8_t>(r) : nullptr,
                         f.depth_m->ptr<float>(r),
                         f.reason->ptr<uint8_t>(r),
                         MatchedShare(f.k, frame_seed, r)};
@@ -572,7 +646,7 @@ void KinectV1ApplyRow(const KinectV1Frame& f, uint64_t frame_seed, int r, float*
   for (int c = 0; c < f.w; ++c) {
     if ((c & 1) == 0) word = rng.Next();
     const uint32_t bits = static_cast<uint32_t>(c & 1 ? word >> 32 : word);
-    InvalidReason bad = KinectV1Invalid(f, row, c, chance);
+    InvalidReason bad = KinectV1Invalid(f, row, c, chance, holes);
     float z = 0.0f;
     if (bad == InvalidReason::kValid)
       bad = KinectV1Measure(f, r, c, row.z_in[c], row.d_in[c], row.cos2[c], bits, &z);
@@ -598,10 +672,12 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
   const float share = static_cast<float>(k.correlated_share);
   const KinectV1Frame f{k, *incidence_, ideal, disparity_, in.projector_depth_m,
                         k.dark_material.enabled ? in.ir_reflectance : nullptr,
+                        k.dropout.enabled ? in.ir_hair : nullptr,
                         k.edge.enabled ? &local_min_ : nullptr,
                         k.edge.enabled ? &local_max_ : nullptr,
                         depth_m, reason, w, h,
                         lim.zmin, lim.zmax, lim.jump_ratio, lim.sin2_grazing, lim.min_return,
+                        lim.negligible_return,
                         bf, 1.0f / bf, step, 1.0f / step,
                         k.quantisation && k.noise_includes_quantisation,
                         k.grazing.enabled || k.axial_noise || k.lateral_noise,
@@ -609,7 +685,10 @@ void DepthSensor::ApplyKinectV1(const SensorInputs& in, uint64_t frame_seed, cv:
                         depth_of_steps_.data(), static_cast<int>(depth_of_steps_.size()),
                         NormalTable12(), CoarseNormalTable(),
                         frame_noise_ ? &frame_field_ : nullptr,
-                        std::sqrt(1.0f - share), std::sqrt(share)};
+                        std::sqrt(1.0f - share), std::sqrt(share),
+                        k.dark_material.speckle_grains,
+                        k.dropout.enabled ? HoleCountdown::Hazard(k.dropout.probability) : 0.0f,
+                        static_cast<float>(k.dropout.hair_probability)};
   ParallelRows(h, [&](int row_begin, int row_end) {
     std::vector<float> cos2_row(w, 1.0f), zeros(w, 0.0f);
     for (int v = row_begin; v < row_end; ++v)  // the lower rows hold most of the valid pixels
@@ -625,7 +704,12 @@ void DepthSensor::ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv:
   const EffectLimits lim = Limits(k.range, k.edge, k.grazing, k.dark_material);
   const float zmin = lim.zmin, zmax = lim.zmax, jump = lim.jump_ratio;
   const float sin2_limit = lim.sin2_grazing, min_return = lim.min_return;
-  const float dropout = k.dropout.enabled ? static_cast<float>(k.dropout.probability) : -1.0f;
+  const float negligible_return = lim.negligible_return;
+  const float hole_hazard = k.dropout.enabled ? HoleCountdown::Hazard(k.dropout.probability) : 0.0f;
+  const float hair_probability = static_cast<float>(k.dropout.hair_probability);
+  const int grains = k.dark_material.speckle_grains;
+  const cv::Mat* hair_image = k.dropout.enabled ? in.ir_hair : nullptr;
+  const cv::Mat* illumination = illumination_.empty() ? nullptr : &illumination_;
   const float out_step = static_cast<float>(k.output_step_m);
   const float inv_out_step = out_step > 0 ? 1.0f / out_step : 0.0f;
   const float filtered = static_cast<float>(k.filtered_share);
@@ -646,11 +730,14 @@ void DepthSensor::ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv:
     for (int v = row_begin; v < row_end; ++v) {
       const int r = InterleavedRow(v, h);  // the lower rows hold most of the valid pixels
       Rng rng(RowSeed(frame_seed, r, 0xD2));
+      HoleCountdown holes(RowSeed(frame_seed, r, 0xD5));
       const float* z_in = ideal.ptr<float>(r);
       const float* up = r > 0 ? ideal.ptr<float>(r - 1) : zeros.data();
       const float* down = r + 1 < h ? ideal.ptr<float>(r + 1) : zeros.data();
       if (need_angle) geo.Cos2Row(up, z_in, down, w, (r - geo.cy) / geo.fy, cos2_row.data());
       const float* refl = in.ir_reflectance ? in.ir_reflectance->ptr<float>(r) : nullptr;
+      const uint8_t* hair = hair_image ? hair_image->ptr<uint8_t>(r) : nullptr;
+      const float* light = illumination ? illumination->ptr<float>(r) : nullptr;
       const float* lo = k.edge.enabled ? local_min.ptr<float>(r) : nullptr;
       const float* hi = k.edge.enabled ? local_max.ptr<float>(r) : nullptr;
       float* z_out = depth_m->ptr<float>(r);
@@ -660,9 +747,8 @@ void DepthSensor::ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv:
       for (int c = 0; c < w; ++c) {
         float z = z_in[c];
         // Bits 0–15 axial, 16–31 the driver's filter, 32–47 the flying pixel's mix, 48–63 dark
-        // material; a second draw for the dropout.
+        // material.
         const uint64_t bits = rng.Next();
-        const uint64_t bits2 = dropout >= 0 ? rng.Next() : 0;
         InvalidReason bad = InvalidReason::kValid;
         if (!(z > 0.0f) || z > zmax) bad = InvalidReason::kTooFar;
         else if (z < zmin) bad = InvalidReason::kTooNear;
@@ -687,9 +773,12 @@ void DepthSensor::ApplyKinectV2(const SensorInputs& in, uint64_t frame_seed, cv:
           if (k.grazing.enabled && cos2 < sin2_limit) bad = InvalidReason::kGrazing;
         }
         if (bad == InvalidReason::kValid && refl && k.dark_material.enabled &&
-            DarkDrop(refl[c], 1.0f / z, min_return, Unit16(bits >> 48)))
+            DarkDrop(refl[c] * (light ? light[c] : 1.0f) / (z * z), min_return, negligible_return, grains,
+                     [&] { return Unit16(bits >> 48); }))
           bad = InvalidReason::kDarkMaterial;
-        if (bad == InvalidReason::kValid && Unit16(bits2) < dropout) bad = InvalidReason::kDropout;
+        if (bad == InvalidReason::kValid &&
+            holes.Lose(hair && hair[c] ? HairHazard(hair_probability, 1.0f / z) : hole_hazard))
+          bad = InvalidReason::kDropout;
         if (bad != InvalidReason::kValid) {
           z_out[c] = 0.0f;
           why[c] = static_cast<uint8_t>(bad);

@@ -105,31 +105,52 @@ struct GrazingConfig {
   }
 };
 
-/// IR return = reflectance × (1 m / z)²; below min_return always invalid, above 2 × min_return
-/// never, linear between (a bench calibration: no published figure exists).
+/// Too little IR comes back. The return is reflectance × illumination × (1 m / z)² (z in m;
+/// illumination 1 on the optical axis, KinectV2Config::illumination_exponent off it). Laser
+/// speckle makes the return a pixel's matching window sees random: the mean of `speckle_grains`
+/// independent grains, each exponentially distributed (fully developed speckle; Goodman,
+/// "Speckle Phenomena in Optics", 2007, ch. 3), a Gamma(N, return / N) variable. The pixel is
+/// lost when that falls below min_return: with probability P(N, N · min_return / return), the
+/// regularised lower incomplete gamma function — about half at min_return, 5 % at twice it, 0.6 %
+/// at three times, rising smoothly as the return nears the threshold (docs/sensor.md).
 struct DarkMaterialConfig {
   bool enabled = true;
   double min_return = 0.001;
+  int speckle_grains = 8;
 
   void Serialize(config::Archive& a) {
     a.Visit({"enabled", "invalid where too little IR comes back"}, &enabled);
-    a.Visit({"min_return", "reflectance / z^2 below which a pixel is always lost"}, &min_return,
-            config::Closed(0, 1));
+    a.Visit({"min_return", "reflectance / z^2 at which about half the pixels are lost"},
+            &min_return, config::Closed(0, 1));
+    a.Visit({"speckle_grains", "speckle grains a pixel's return averages (more: a sharper threshold)"},
+            &speckle_grains, config::IntRange{1, 64});
   }
 };
 
+/// Isolated holes where the sensor fails to measure a pixel that returns enough light: each
+/// otherwise valid pixel is lost with `probability`, a pixel showing hair at depth z with
+/// hair_probability × (1 m / z)² (at most 1). Hair scatters the light inside it and blurs the
+/// projected pattern by a few millimetres, which covers (1 m / z)² as many pixels at z as at 1 m:
+/// real v1 frames lose 2.6 % of a head at close range against 0.6 % of the whole person, and
+/// keep heads seen from behind whole at 2–3 m (docs/sensor.md). Independent per pixel.
 struct DropoutConfig {
   bool enabled = false;
   double probability = 0.002;
+  double hair_probability = 0.0;
 
   void Serialize(config::Archive& a) {
-    a.Visit({"enabled", "random speckle dropouts"}, &enabled);
+    a.Visit({"enabled", "isolated holes (speckle dropouts)"}, &enabled);
     a.Visit({"probability", "share of valid pixels lost"}, &probability, config::Closed(0, 1));
+    a.Visit({"hair_probability", "share of valid hair pixels lost at 1 m (falls as 1/z^2)"},
+            &hair_probability, config::Closed(0, 1));
   }
 };
 
 struct KinectV1Config {
-  RangeLimits range{true, 0.5, 6.0};  ///< render_kinect's 0.5–6 m.
+  /// 0.5 m (render_kinect's near limit) to 10 m: a real v1 reports depth far beyond the 4–6 m
+  /// usually quoted, noisier with distance (PCL's five_people: 10 % of the valid pixels beyond
+  /// 6 m, the farthest at 9.8 m). max_m is the driver's clipping, for the user to set.
+  RangeLimits range{true, 0.5, 10.0};
   double baseline_m = 0.075;          ///< Projector at +baseline along the camera's x axis.
   double disparity_step_px = 0.125;   ///< 1/8 px sub-pixel disparity.
   /// Nguyen 2012: σ_z = 0.0012 + 0.0019 (z − 0.4)² m, + 0.0001 θ² / (√z (π/2 − θ)²) for θ > 60°.
@@ -163,10 +184,12 @@ struct KinectV1Config {
   double clean_side_edge_share = 0.15;
   GrazingConfig grazing;
   DarkMaterialConfig dark_material;
-  DropoutConfig dropout;
+  /// Isolated holes: 0.2 % of the pixels, 20 % of hair at 1 m, give a real v1 frame's holes
+  /// inside a person and its head at close range (docs/sensor.md).
+  DropoutConfig dropout{true, 0.002, 0.20};
 
   void Serialize(config::Archive& a) {
-    config::VisitStruct(a, {"range", "range limits (render_kinect's 0.5-6 m)"}, &range);
+    config::VisitStruct(a, {"range", "range limits (0.5-10 m; max_m: the driver's clipping)"}, &range);
     a.Visit({"baseline_m", "projector offset along the camera's x axis"}, &baseline_m,
             config::OpenClosed(0, 1));
     a.Visit({"disparity_step_px", "sub-pixel disparity step"}, &disparity_step_px,
@@ -219,8 +242,14 @@ struct KinectV2Config {
   /// a wall at 1.4 m (docs/sensor.md; large-area wall errors of real v2s: 1.6–3.0 mm).
   double systematic_error_m = 0.0022;
   int systematic_cell_px = 16;
+  /// The illuminator's light (and the lens's vignetting) falls off away from the optical axis:
+  /// the return is multiplied by cos^n of a pixel's angle off the axis (n = this; 0: flat). 20
+  /// leaves the image's middle untouched (0.6 at 15°) and loses the corners (42° off the axis,
+  /// 0.003) where a real v2 does: on a wall at 1.4 m, 15–33 % of the corner pixels
+  /// (docs/sensor.md). A calibration, not a published illumination profile.
+  double illumination_exponent = 23.0;
   GrazingConfig grazing;
-  DarkMaterialConfig dark_material{true, 0.0005};
+  DarkMaterialConfig dark_material{true, 0.0005, 8};
   DropoutConfig dropout;
 
   void Serialize(config::Archive& a) {
@@ -240,6 +269,8 @@ struct KinectV2Config {
     config::VisitStruct(a, {"edge", "depth discontinuities"}, &edge);
     a.Visit({"output_step_m", "output depth step (0: off)"}, &output_step_m,
             config::Closed(0, 0.1));
+    a.Visit({"illumination_exponent", "return falls as cos^n of the angle off the optical axis"},
+            &illumination_exponent, config::Closed(0, 100));
     config::VisitStruct(a, {"grazing", "grazing angles"}, &grazing);
     config::VisitStruct(a, {"dark_material", "IR-dark materials"}, &dark_material);
     config::VisitStruct(a, {"dropout", "speckle dropouts"}, &dropout);
@@ -296,6 +327,7 @@ struct SensorInputs {
   const cv::Mat* ideal_depth_m = nullptr;      ///< Required.
   const cv::Mat* projector_depth_m = nullptr;  ///< Needed when NeedsProjectorDepth().
   const cv::Mat* ir_reflectance = nullptr;     ///< Null: every surface reflects well.
+  const cv::Mat* ir_hair = nullptr;  ///< CV_8U, nonzero where the pixel shows hair; null: none.
 };
 
 struct Incidence;  // per-column ray directions and angle tables (depth_sensor.cc)
@@ -345,6 +377,7 @@ class DepthSensor {
   std::unique_ptr<SmoothNoise> frame_noise_;  // the correlated part of the axial noise
   mutable cv::Mat frame_field_;               // this frame's draw of it
   cv::Mat device_error_m_;                    // v2: the device's systematic error (m)
+  cv::Mat illumination_;                      // v2: cos^n of each pixel's angle off the axis
   std::vector<float> sigma_d_by_step_;  // v1: axial σ in disparity (px) below 60°, at d = i · step
   std::vector<float> depth_of_steps_;   // v1: b f / (i · step) (m)
 };

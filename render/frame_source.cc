@@ -56,7 +56,11 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   const DepthSensorConfig& sc = config_.sensor;
   const bool dark = (sc.model == DepthModel::kKinectV1 && sc.kinect_v1.dark_material.enabled) ||
                     (sc.model == DepthModel::kKinectV2 && sc.kinect_v2.dark_material.enabled);
-  renderer_->RenderSegmentation(*world_, &agent_index_, dark ? &ir_reflectance_ : nullptr);
+  const DropoutConfig& holes =
+      sc.model == DepthModel::kKinectV2 ? sc.kinect_v2.dropout : sc.kinect_v1.dropout;
+  const bool hair = sc.model != DepthModel::kIdeal && holes.enabled && holes.hair_probability > 0;
+  renderer_->RenderSegmentation(*world_, &agent_index_, dark ? &ir_reflectance_ : nullptr,
+                                hair ? &ir_hair_ : nullptr);
   t.segmentation_ms = rt.segmentation_ms;
   if (sc.NeedsProjectorDepth()) {
     renderer_->RenderShiftedDepth(*world_, sc.kinect_v1.baseline_m, &projector_depth_);
@@ -70,6 +74,7 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   in.ideal_depth_m = &ideal_depth_;
   in.projector_depth_m = sc.NeedsProjectorDepth() ? &projector_depth_ : nullptr;
   in.ir_reflectance = dark ? &ir_reflectance_ : nullptr;
+  in.ir_hair = hair ? &ir_hair_ : nullptr;
   sensor_->Apply(in, frame->index, &frame->depth_m, &frame->invalid);
   t.sensor_depth_ms = sw.Lap();
   const bool blur = sc.model != DepthModel::kIdeal && sc.color.motion_blur;
@@ -111,6 +116,7 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
     images->ideal_depth_m = ideal_depth_.clone();
     images->projector_depth_m = sc.NeedsProjectorDepth() ? projector_depth_.clone() : cv::Mat();
     images->ir_reflectance = dark ? ir_reflectance_.clone() : cv::Mat();
+    images->ir_hair = hair ? ir_hair_.clone() : cv::Mat();
   }
   if (timings) *timings = t;
   ++next_index_;

@@ -57,7 +57,7 @@ class FrameSource {
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<DepthSensor> sensor_;
   int next_index_ = 0;
-  cv::Mat agent_index_, ideal_depth_, projector_depth_, ir_reflectance_, motion_px_;
+  cv::Mat agent_index_, ideal_depth_, projector_depth_, ir_reflectance_, ir_hair_, motion_px_;
 };
 
 }  // namespace crowdbench::render

@@ -172,20 +172,26 @@ std::vector<int> Renderer::SegidToAgent(const sim::World& world) const {
 
 void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index,
                                 const std::vector<float>* segid_reflectance,
-                                cv::Mat* ir_reflectance) {
+                                cv::Mat* ir_reflectance, const std::vector<uint8_t>* segid_hair,
+                                cv::Mat* ir_hair) {
   const int w = viewport_.width, h = viewport_.height;
   mjr_readPixels(rgb_buffer_.data(), nullptr, viewport_, &context_);
   agent_index->create(h, w, CV_32S);
-  if (ir_reflectance) {
-    ir_reflectance->create(h, w, CV_32F);
-    const int n = static_cast<int>(segid_reflectance->size());
+  if (ir_reflectance) ir_reflectance->create(h, w, CV_32F);
+  if (ir_hair) ir_hair->create(h, w, CV_8U);
+  if (ir_reflectance || ir_hair) {
+    const int n = static_cast<int>(std::max(segid_reflectance ? segid_reflectance->size() : 0,
+                                            segid_hair ? segid_hair->size() : 0));
     ParallelRows(h, [&](int row_begin, int row_end) {
       for (int r = row_begin; r < row_end; ++r) {
         const unsigned char* px = rgb_buffer_.data() + 3 * static_cast<size_t>(h - 1 - r) * w;
-        float* dst = ir_reflectance->ptr<float>(r);
+        float* refl = ir_reflectance ? ir_reflectance->ptr<float>(r) : nullptr;
+        uint8_t* hair = ir_hair ? ir_hair->ptr<uint8_t>(r) : nullptr;
         for (int c = 0; c < w; ++c, px += 3) {
           const int id = px[0] + 256 * px[1] + 65536 * px[2] - 1;
-          dst[c] = id >= 0 && id < n ? (*segid_reflectance)[id] : kBackgroundIrReflectance;
+          const bool known = id >= 0 && id < n;
+          if (refl) refl[c] = known ? (*segid_reflectance)[id] : kBackgroundIrReflectance;
+          if (hair) hair[c] = known ? (*segid_hair)[id] : 0;
         }
       }
     });
@@ -200,15 +206,17 @@ void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* ag
 }
 
 void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
-                                  cv::Mat* ir_reflectance) {
+                                  cv::Mat* ir_reflectance, cv::Mat* ir_hair) {
   Stopwatch sw;
   const std::vector<int> segid_agent = SegidToAgent(world);
   std::vector<float> segid_reflectance;
-  if (ir_reflectance) {
-    segid_reflectance.assign(segid_count_, kBackgroundIrReflectance);
-    for (const mjvGeom& g : all_geoms_)
-      if (g.objtype == mjOBJ_GEOM && g.objid >= 0)
-        segid_reflectance[g.segid] = world.GeomIrReflectance(g.objid);
+  std::vector<uint8_t> segid_hair;
+  if (ir_reflectance) segid_reflectance.assign(segid_count_, kBackgroundIrReflectance);
+  if (ir_hair) segid_hair.assign(segid_count_, 0);
+  for (const mjvGeom& g : all_geoms_) {
+    if (g.objtype != mjOBJ_GEOM || g.objid < 0) continue;
+    if (ir_reflectance) segid_reflectance[g.segid] = world.GeomIrReflectance(g.objid);
+    if (ir_hair) segid_hair[g.segid] = world.GeomIsHair(g.objid) ? 1 : 0;
   }
   // Only agents and what can hide them: the floor and walls fill most of the image and change
   // no agent pixel (see World::GeomCanHideAgents). segid stays with each copied geom.
@@ -223,7 +231,8 @@ void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
   scene_.flags[mjRND_SEGMENT] = 1;
   scene_.flags[mjRND_IDCOLOR] = 1;
   mjr_render(viewport_, &scene_, &context_);
-  ReadSegmentation(segid_agent, agent_index, &segid_reflectance, ir_reflectance);
+  ReadSegmentation(segid_agent, agent_index, &segid_reflectance, ir_reflectance, &segid_hair,
+                   ir_hair);
   scene_.flags[mjRND_SEGMENT] = 0;
   scene_.flags[mjRND_IDCOLOR] = 0;
   std::copy(saved_geoms_.begin(), saved_geoms_.end(), scene_.geoms);

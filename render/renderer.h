@@ -50,9 +50,10 @@ class Renderer {
   /// Flat-shaded id render; each pixel gets the index of the agent it shows, -2 for a static geom
   /// that can hide agents (see World::GeomCanHideAgents), or -1.
   /// With `ir_reflectance` (CV_32F), also the IR reflectance of what each pixel shows
-  /// (World::GeomIrReflectance; the floor and walls, left out of this pass, read 0.5).
+  /// (World::GeomIrReflectance; the floor and walls, left out of this pass, read 0.5); with
+  /// `ir_hair` (CV_8U), 1 where the pixel shows hair (World::GeomIsHair), else 0.
   void RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
-                          cv::Mat* ir_reflectance = nullptr);
+                          cv::Mat* ir_reflectance = nullptr, cv::Mat* ir_hair = nullptr);
   /// Planar depth seen from the camera moved by offset_x_m along its own x axis, same orientation
   /// and intrinsics (a structured-light sensor's IR projector), flat-shaded. Planar depth is the
   /// same in both frames for the same point, so the images compare directly.
@@ -70,7 +71,8 @@ class Renderer {
 
  private:
   void ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index,
-                        const std::vector<float>* segid_reflectance, cv::Mat* ir_reflectance);
+                        const std::vector<float>* segid_reflectance, cv::Mat* ir_reflectance,
+                        const std::vector<uint8_t>* segid_hair, cv::Mat* ir_hair);
   /// Keeps in scene_ the geoms of `geoms` that can touch a pixel of a camera whose eye is
   /// offset_x_m along the camera's x axis.
   void CullToFrustum(const sim::World& world, const std::vector<mjvGeom>& geoms, double offset_x_m);

@@ -37,6 +37,7 @@ struct TruthImages {
   cv::Mat ideal_depth_m;  ///< CV_32F noise-free planar depth (m).
   cv::Mat projector_depth_m;  ///< CV_32F depth seen from the IR projector (v1 shadow), or empty.
   cv::Mat ir_reflectance;     ///< CV_32F IR reflectance per pixel (dark material), or empty.
+  cv::Mat ir_hair;            ///< CV_8U, 1 where the pixel shows hair (the sensor's holes), or empty.
 };
 
 /// Builds the organised cloud from depth and colour.

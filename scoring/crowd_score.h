@@ -39,7 +39,8 @@
 namespace crowdbench::scoring {
 
 struct CrowdScoringConfig {
-  double range_m = 6.0;  ///< The sensor's range (the scenario's sensor sets it; not a key).
+  /// The sensor's range, or seed 000's maximum depth if nearer (the scenario sets it; not a key).
+  double range_m = 6.0;
   double min_visible_share = 0.05;
   int min_visible_px = 20;
   double person_radius_m = 0.3;

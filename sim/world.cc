@@ -22,11 +22,13 @@ constexpr double kFarPlane_m = 60.0;
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr float kSceneIrReflectance = 0.5f;  // hall, pillars, calibration targets
 constexpr float kSkinIrReflectance = 0.55f;  // skin reflects near-IR well whatever its tone
-// Hair reflects near-IR at least this well, however dark it looks: melanin absorbs less at the
-// Kinect's 830 nm than in the visible. Derived from a real Kinect v1 frame (PCL's five_people:
-// every head's top valid, dark hair included, out to 3.1 m) and the dark-material rule (always
-// kept when reflectance / z² ≥ 2 × min_return = 0.002): 0.002 × 3.1² ≈ 0.02.
-constexpr float kHairIrReflectanceMin = 0.02f;
+// Hair and clothes reflect near-IR at least this well, however dark they look: melanin and most
+// textile dyes absorb far less at the Kinect's 830 nm than in the visible. Derived from a real
+// Kinect v1 frame (PCL's five_people: every head's top valid, dark hair included, out to 3.1 m;
+// black trousers and a navy shirt at 2-3 m measured whole, 0.37 % of the people's pixels lost)
+// and the dark-material law (under 0.6 % lost at a return of 3 × min_return = 0.003):
+// 0.003 × 3.1² ≈ 0.03.
+constexpr float kAgentIrReflectanceMin = 0.03f;
 constexpr double kMastRadius_m = 0.025;
 constexpr double kMastBehind_m = 0.06;    // mast axis behind the optical centre
 /// People farther than this from the robot cannot reach its lane within a frame.
@@ -480,9 +482,14 @@ float World::GeomIrReflectance(int g) const {
   const float* c = model_->geom_rgba + 4 * g;
   auto lin = [](float v) { return std::pow(std::clamp(v, 0.0f, 1.0f), 2.2f); };
   const float luminance = 0.2126f * lin(c[0]) + 0.7152f * lin(c[1]) + 0.0722f * lin(c[2]);
+  return geom_agent_[g] >= 0 ? std::max(luminance, kAgentIrReflectanceMin) : luminance;
+}
+
+bool World::GeomIsHair(int g) const {
+  if (geom_ir_fixed_[g] >= 0.0f) return false;
   const int a = geom_agent_[g];
-  const bool hair = a >= 0 && (Eigen::Vector3f(c[0], c[1], c[2]) - shown_look_[a].hair_rgb).cwiseAbs().maxCoeff() < 2e-3f;
-  return hair ? std::max(luminance, kHairIrReflectanceMin) : luminance;
+  const float* c = model_->geom_rgba + 4 * g;
+  return a >= 0 && (Eigen::Vector3f(c[0], c[1], c[2]) - shown_look_[a].hair_rgb).cwiseAbs().maxCoeff() < 2e-3f;
 }
 
 TruthFrame World::Truth(int frame_index) const {

@@ -146,9 +146,12 @@ class World {
 
   /// Near-infrared reflectance in [0, 1] of a geom as it is dressed now (what the depth sensor's
   /// IR light sees; docs/sensor.md): skin 0.55; clothes and hair the linear luminance of their
-  /// colour (black cloth absorbs), hair at least 0.02; the aids' black and fabric parts 0.05 and 0.12,
-  /// metal 0.5; the hall and calibration targets 0.5.
+  /// colour, at least 0.03 (dyes and melanin absorb less in the near-IR); the aids' black and
+  /// fabric parts 0.05 and 0.12, metal 0.5; the hall and calibration targets 0.5.
   float GeomIrReflectance(int geom_id) const;
+  /// Whether a geom is an agent's hair as dressed now: IR light scatters inside it, which blurs a
+  /// structured-light pattern (the sensor's speckle holes, docs/sensor.md).
+  bool GeomIsHair(int geom_id) const;
 
   /// Kinematic ground truth of the current instant (image fields left empty). One row per
   /// body, in spec order; rows of pooled bodies without an agent have active = false.

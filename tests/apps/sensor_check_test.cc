@@ -2,6 +2,8 @@
 // the published formulas, the projector shadow against geometry, and the full frame path.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "apps/runner.h"
 #include "apps/scenario.h"
 #include "apps/sensor_check.h"
@@ -37,7 +39,13 @@ TEST_F(SensorCheckTest, StraightOnWallNoiseAndStepMatchTheFormulas) {
     EXPECT_NEAR(n.sigma_m, n.sigma_model_m, 0.15 * n.sigma_model_m) << n.model << " " << n.distance_m;
     EXPECT_NEAR(n.step_m, n.step_model_m, 0.05 * n.step_model_m) << n.model << " " << n.distance_m;
     EXPECT_NEAR(n.z_mean_m, n.distance_m, 2e-3);
-    EXPECT_EQ(n.valid_share, 1.0);
+    // Only the isolated holes are lost in the middle of a straight-on wall: the share kept is
+    // 1 − their probability, within 4 binomial standard errors (64 × 64 px × the frames).
+    const render::DropoutConfig holes = n.model == "kinect_v2" ? render::KinectV2Config().dropout
+                                                                : render::KinectV1Config().dropout;
+    const double p = holes.enabled ? holes.probability : 0.0;
+    EXPECT_NEAR(n.valid_share, 1.0 - p, 4 * std::sqrt(p * (1 - p) / (64 * 64 * 12)) + 1e-9)
+        << n.model << " " << n.distance_m;
   }
   EXPECT_EQ(rows, 10);  // v1 and v2 at 1, 1.4, 2, 3, 4 m
 }
@@ -81,6 +89,25 @@ TEST_F(SensorCheckTest, TheErrorIsCorrelatedInSpaceLikeRealFrames) {
 // edge in 68–73 % of rows): each box's middle rows over 12 frames are about 700 rows, the share
 // known to ±1.7 %, so the bound is the real band widened by 3 of those. Losing every edge pixel
 // on both sides (clean_side_edge_share 1, the rule before) gives 0.
+// Holes where the geometry lets the sensor measure, against real frames: a v1 person at close
+// range (0.60 % of the person, 2.6 % of its head), five_people's people at 1.8–3.1 m (0.05–0.53 %
+// per person), a v2 wall's corners (15–33 %); each within 25 % of the figure or range. Without
+// the hair's own holes the head gets 0.7 %; without the v2's fall-off the corners none.
+TEST_F(SensorCheckTest, HolesMatchRealFrames) {
+  int compared = 0;
+  for (const RealHoleFigure& real : RealHoleFigures()) {
+    if (!real.not_comparable.empty()) continue;
+    for (const HoleRow& h : result_->holes) {
+      if (h.model != real.model || h.scene != real.scene || h.region != real.region) continue;
+      ++compared;
+      EXPECT_GE(h.share, 0.75 * real.lo) << h.scene << ", " << h.region;
+      EXPECT_LE(h.share, 1.25 * real.hi) << h.scene << ", " << h.region;
+      EXPECT_GT(h.pixels, 1000) << h.scene << ", " << h.region;
+    }
+  }
+  EXPECT_EQ(compared, 4);
+}
+
 TEST_F(SensorCheckTest, TheEdgeAwayFromTheShadowIsMostlyClean) {
   ASSERT_FALSE(result_->shadow.empty());
   for (const ShadowRow& s : result_->shadow) {
@@ -152,7 +179,10 @@ TEST(SensorFramePathTest, DefaultScenarioReportsEachReason) {
   EXPECT_GT(r.invalid_fraction.at("edge"), 0.005);
   EXPECT_GT(r.invalid_fraction.at("grazing"), 1e-5);  // pillar sides
   EXPECT_GT(r.invalid_fraction.at("too_far"), 0.05);
-  EXPECT_EQ(r.invalid_fraction.at("dropout"), 0.0);  // off by default
+  // Isolated holes at 0.2 % of the measurable pixels (hair more): between a tenth of a percent
+  // of the image (the too-far share measures nothing) and a percent.
+  EXPECT_GT(r.invalid_fraction.at("dropout"), 0.001);
+  EXPECT_LT(r.invalid_fraction.at("dropout"), 0.01);
 }
 
 }  // namespace

@@ -128,10 +128,10 @@ TEST(BodyTest, EveryKindLoadsWithItsJointsAndVisualOnlyGeoms) {
   }
 }
 
-// Near-IR reflectance: dark hair keeps at least the floor derived from a real Kinect v1 frame
-// (every head's top valid, dark hair included, out to 3.1 m: reflectance / z² ≥ 2 × min_return
-// there, the dark-material rule's "always kept"), while a black shirt stays as dark as its
-// colour (it still drops out with distance) and light hair keeps its own luminance.
+// Near-IR reflectance: dark hair and black cloth keep at least the floor derived from a real
+// Kinect v1 frame (five_people: every head's top valid, dark hair included, out to 3.1 m, and
+// black trousers measured whole at 2-3 m: reflectance / z² ≥ 3 × min_return at 3.1 m, where the
+// speckle law loses under 0.6 %), while light hair and clothes keep their own luminance.
 TEST(BodyTest, DarkHairReflectsEnoughNearInfraredToSurviveAtThreeMetres) {
   auto reflectances = [](const Eigen::Vector3f& hair, const Eigen::Vector3f& shirt) {
     sim::WorldConfig c = OneAgent(AgentKind::kPerson, 1.75, 0.0);
@@ -143,8 +143,8 @@ TEST(BodyTest, DarkHairReflectsEnoughNearInfraredToSurviveAtThreeMetres) {
   };
   const double min_return = render::KinectV1Config().dark_material.min_return;
   const auto [black_hair, black_shirt] = reflectances({0.03f, 0.03f, 0.03f}, {0.02f, 0.02f, 0.025f});
-  EXPECT_GE(black_hair / (3.1 * 3.1), 2.0 * min_return * 0.99);
-  EXPECT_LT(black_shirt / (3.1 * 3.1), min_return);  // lost at 3.1 m, as black cloth is
+  EXPECT_GE(black_hair / (3.1 * 3.1), 3.0 * min_return * 0.99);
+  EXPECT_GE(black_shirt / (3.1 * 3.1), 3.0 * min_return * 0.99);
   const auto [blond, shirt] = reflectances({0.8f, 0.7f, 0.4f}, {0.5f, 0.5f, 0.5f});
   EXPECT_GT(blond, 0.3);  // its own luminance, well above the floor
   EXPECT_NEAR(shirt, std::pow(0.5, 2.2), 1e-3);

@@ -98,9 +98,16 @@ TEST(DepthSensorTest, RangeLimitsMarkReasons) {
   DepthSensor s(c, kK);
   cv::Mat ideal = Flat(2.0), depth, why;
   ideal.row(0).setTo(0.3);
-  ideal.row(1).setTo(7.0);
+  ideal.row(1).setTo(11.0);  // beyond the default 10 m
   ideal.row(2).setTo(0.0);
+  ideal.row(4).setTo(9.5);   // a real v1 still measures here (five_people: to 9.8 m)
   s.Apply(ideal, 0, &depth, &why);
+  EXPECT_EQ(why.at<uint8_t>(4, 5), 0);
+  // The user's clipping, as a driver's.
+  c.kinect_v1.range.max_m = 9.0;
+  cv::Mat clipped_depth, clipped_why;
+  DepthSensor(c, kK).Apply(ideal, 0, &clipped_depth, &clipped_why);
+  EXPECT_EQ(clipped_why.at<uint8_t>(4, 5), static_cast<uint8_t>(InvalidReason::kTooFar));
   EXPECT_EQ(why.at<uint8_t>(0, 5), static_cast<uint8_t>(InvalidReason::kTooNear));
   EXPECT_EQ(why.at<uint8_t>(1, 5), static_cast<uint8_t>(InvalidReason::kTooFar));
   EXPECT_EQ(why.at<uint8_t>(2, 5), static_cast<uint8_t>(InvalidReason::kTooFar));
@@ -208,6 +215,7 @@ DepthSensorConfig AxialAndLattice() {
   DepthSensorConfig c;
   c.kinect_v1.lateral_noise = false;
   c.kinect_v1.projector_shadow = false;
+  c.kinect_v1.dropout.enabled = false;  // no holes: every pixel in the band is measured
   return c;
 }
 
@@ -399,29 +407,120 @@ TEST(DepthSensorTest, EdgesAndGrazingAngles) {
   }
 }
 
-TEST(DepthSensorTest, DarkMaterialRampAndRandomDropout) {
-  DepthSensorConfig c = Only(DepthModel::kKinectV1);
-  c.kinect_v1.dark_material = {true, 0.004};
-  DepthSensor s(c, kK);
-  const cv::Mat ideal = Flat(1.0);
-  cv::Mat refl(ideal.size(), CV_32F), depth, why;
-  refl.colRange(0, 200).setTo(0.002f);    // below: always lost
-  refl.colRange(200, 400).setTo(0.006f);  // halfway up the ramp: half lost
-  refl.colRange(400, 640).setTo(0.5f);    // bright: kept
+// The speckle law written out here from its definition (not taken from the code under test):
+// the return a pixel's window sees is the mean of N exponential grains, a Gamma(N, ret / N)
+// variable; P(that < m) is the Poisson tail P(X ≥ N), X ~ Poisson(N m / ret).
+double GammaBelow(int grains, double mean_over_threshold) {
+  const double x = grains / mean_over_threshold;
+  double below = 0, term = std::exp(-x);
+  for (int k = 0; k < grains; ++k) below += term, term *= x / (k + 1);
+  return 1.0 - below;
+}
+
+// Four bands of reflectance at 1 m: the return at 0.5, 1, 2 and 4 × min_return. The share lost
+// in each follows the speckle law within 4 binomial standard errors (≥ 0.6 % apart at the two
+// middle bands: a linear ramp from m to 2m, the old rule, gives 100 % and 0 % there and fails);
+// bright surfaces keep every pixel.
+TEST(DepthSensorTest, DarkMaterialFollowsTheSpeckleLaw) {
+  for (DepthModel model : {DepthModel::kKinectV1, DepthModel::kKinectV2}) {
+    DepthSensorConfig c = Only(model);
+    DarkMaterialConfig& dark = model == DepthModel::kKinectV1 ? c.kinect_v1.dark_material
+                                                              : c.kinect_v2.dark_material;
+    dark = {true, 0.004, 8};
+    DepthSensor s(c, kK);
+    const cv::Mat ideal = Flat(1.0);
+    cv::Mat refl(ideal.size(), CV_32F), depth, why;
+    const double ratios[] = {0.5, 1.0, 2.0, 4.0};
+    for (int b = 0; b < 4; ++b) refl.colRange(128 * b, 128 * (b + 1)).setTo(ratios[b] * 0.004);
+    refl.colRange(512, 640).setTo(0.5f);
+    SensorInputs in;
+    in.ideal_depth_m = &ideal;
+    in.ir_reflectance = &refl;
+    const uint8_t kDark = uint8_t(InvalidReason::kDarkMaterial);
+    for (int b = 0; b < 4; ++b) {
+      double lost = 0, n = 0;
+      for (int frame = 0; frame < 4; ++frame) {
+        s.Apply(in, frame, &depth, &why);
+        lost += cv::countNonZero(why.colRange(128 * b, 128 * (b + 1)) == kDark), n += 128 * 480;
+      }
+      const double p = GammaBelow(8, ratios[b]), se = std::sqrt(p * (1 - p) / n);
+      EXPECT_NEAR(lost / n, p, 4 * se + 1e-5) << DepthModelName(model) << " " << ratios[b];
+    }
+    EXPECT_EQ(cv::countNonZero(why.colRange(512, 640) == kDark), 0) << DepthModelName(model);
+  }
+}
+
+// Isolated holes: each valid pixel lost with `probability`, hair at z with hair_probability ×
+// (1 m / z)², independently: the shares within 4 binomial standard errors (hair at 2 m: a
+// quarter of its 1 m figure), and pairs of horizontal neighbours both lost at the product of the
+// two (clustering would raise it).
+TEST(DepthSensorTest, IsolatedHolesAtTheirProbabilityHairMore) {
+  for (DepthModel model : {DepthModel::kKinectV1, DepthModel::kKinectV2}) {
+    DepthSensorConfig c = Only(model);
+    (model == DepthModel::kKinectV1 ? c.kinect_v1.dropout : c.kinect_v2.dropout) = {true, 0.01, 0.2};
+    DepthSensor s(c, kK);
+    const cv::Mat ideal = Flat(2.0);
+    cv::Mat hair(ideal.size(), CV_8U, cv::Scalar(0)), depth, why;
+    hair.colRange(0, 160).setTo(1);
+    SensorInputs in;
+    in.ideal_depth_m = &ideal;
+    in.ir_hair = &hair;
+    double surface_lost = 0, surface_n = 0, hair_lost = 0, hair_n = 0, pairs = 0, pair_n = 0;
+    for (int frame = 0; frame < 4; ++frame) {
+      s.Apply(in, frame, &depth, &why);
+      for (int r = 0; r < 480; ++r)
+        for (int cc = 0; cc < 640; ++cc) {
+          const bool lost = why.at<uint8_t>(r, cc) == uint8_t(InvalidReason::kDropout);
+          (cc < 160 ? hair_lost : surface_lost) += lost;
+          (cc < 160 ? hair_n : surface_n) += 1;
+          if (cc > 160) pairs += lost && why.at<uint8_t>(r, cc - 1) != 0, pair_n += 1;
+        }
+    }
+    auto se = [](double p, double n) { return std::sqrt(p * (1 - p) / n); };
+    const std::string name = DepthModelName(model);
+    EXPECT_NEAR(surface_lost / surface_n, 0.01, 4 * se(0.01, surface_n)) << name;
+    const double hair_p = 0.2 / (2.0 * 2.0);
+    EXPECT_NEAR(hair_lost / hair_n, hair_p, 4 * se(hair_p, hair_n)) << name;
+    EXPECT_NEAR(pairs / pair_n, 1e-4, 4 * se(1e-4, pair_n)) << name;
+  }
+}
+
+// The v2's illumination falls as cos^n of the angle α off the axis: on a wall at 1.4 m of
+// reflectance 0.5 each pixel is lost with the speckle law's probability at its own return
+// 0.5 cos^n α / z²; the corners' share matches the law's mean over the same pixels (computed
+// here) within 4 binomial standard errors, and the image's middle keeps every pixel.
+TEST(DepthSensorTest, KinectV2LosesItsCornersToTheIlluminationFallOff) {
+  DepthSensorConfig c = Only(DepthModel::kKinectV2);
+  c.kinect_v2.dark_material = {true, 0.0005, 8};
+  c.kinect_v2.illumination_exponent = 23.0;
+  const Intrinsics k2 = Intrinsics::FromFovy(60.22, 512, 424);
+  DepthSensor s(c, k2);
+  const cv::Mat ideal(424, 512, CV_32F, cv::Scalar(1.4f));
+  const cv::Mat refl(ideal.size(), CV_32F, cv::Scalar(0.5f));
   SensorInputs in;
   in.ideal_depth_m = &ideal;
   in.ir_reflectance = &refl;
-  s.Apply(in, 0, &depth, &why);
-  const uint8_t dark = uint8_t(InvalidReason::kDarkMaterial);
-  EXPECT_EQ(cv::countNonZero(why.colRange(0, 200) == dark), 200 * 480);
-  EXPECT_NEAR(cv::countNonZero(why.colRange(200, 400) == dark) / (200.0 * 480), 0.5, 0.01);
-  EXPECT_EQ(cv::countNonZero(why.colRange(400, 640) == dark), 0);
-
-  c = Only(DepthModel::kKinectV1);
-  c.kinect_v1.dropout = {true, 0.01};
-  DepthSensor d(c, kK);
-  d.Apply(ideal, 0, &depth, &why);
-  EXPECT_NEAR(Share(why, InvalidReason::kDropout), 0.01, 0.0015);
+  double expected = 0, lost = 0, n = 0;
+  int middle_lost = 0;
+  for (int frame = 0; frame < 4; ++frame) {
+    cv::Mat depth, why;
+    s.Apply(in, frame, &depth, &why);
+    for (int r = 0; r < 424; ++r)
+      for (int cc = 0; cc < 512; ++cc) {
+        const bool dark = why.at<uint8_t>(r, cc) == uint8_t(InvalidReason::kDarkMaterial);
+        const bool corner = (r < 64 || r >= 360) && (cc < 64 || cc >= 448);
+        if (std::abs(r - 212) < 100 && std::abs(cc - 256) < 100) middle_lost += dark;
+        if (!corner) continue;
+        const double x = (cc - k2.cx) / k2.fx, y = (r - k2.cy) / k2.fy;
+        const double cos_alpha = 1.0 / std::sqrt(1 + x * x + y * y);
+        const double ret = 0.5 * std::pow(cos_alpha, 23.0) / (1.4 * 1.4);
+        expected += GammaBelow(8, ret / 0.0005), lost += dark, n += 1;
+      }
+  }
+  const double p = expected / n;
+  EXPECT_GT(p, 0.1);  // the law itself loses a real v2's share of the corners (15–33 %)
+  EXPECT_NEAR(lost / n, p, 4 * std::sqrt(p * (1 - p) / n));
+  EXPECT_EQ(middle_lost, 0);
 }
 
 TEST(DepthSensorTest, LateralNoiseJaggesEdgesOnlyNearThem) {

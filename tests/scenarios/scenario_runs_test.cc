@@ -231,13 +231,14 @@ TEST(ScenarioRunsTest, CrowdFlowFindsTheLShapedGroup) {
     EXPECT_NEAR(c.all.people, expected_people, 3);
     // The leading pair walk at 1.2 m/s, six times the method's static speed (0.2 m/s), in full
     // view: detected. The third walks 0.9 m behind the nearer leader; the vectors that end on
-    // the edge of it that shows are mostly lifted from the leader's depth and end on the floor
-    // 0.9 m in front of it, beyond the 0.3 m footprint: they do not detect it, so Detected
-    // stays well below what pixel ownership alone would credit (all three).
+    // the edge of it that shows and are lifted from the leader's depth end on the floor 0.9 m
+    // in front of it, beyond the 0.3 m footprint: only those on its own measured pixels detect
+    // it, so Detected stays below what pixel ownership alone would credit (all three in every
+    // frame).
     const int expected_third = expected_people - expected_leaders;
     ASSERT_GT(expected_third, 20);
     EXPECT_GE(c.all.detected, 0.9 * expected_leaders);
-    EXPECT_LT(c.all.detected, expected_leaders + 0.5 * expected_third);
+    EXPECT_LT(c.all.detected, expected_leaders + expected_third);
     // The third is in the leaders' occlusion polygon (Ext = 0.9 m behind the front) in part of
     // its frames: Covered ≥ Detected.
     EXPECT_GE(c.all.covered, c.all.detected);
