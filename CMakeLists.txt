@@ -22,7 +22,7 @@ find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video videoio objdetect)
 find_package(PCL REQUIRED COMPONENTS common filters segmentation sample_consensus kdtree search
-             surface)
+             surface io)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -6,10 +6,11 @@ configure_file(default_scenario.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/def
 
 crowdbench_add_library(apps
   SOURCES scenario.cc schema_doc.cc methods.cc runner.cc report.cc pictures.cc gallery.cc chart.cc depth_stats.cc
-          sensor_check.cc step_sweep.cc crowd_measures.cc crowd_check.cc crowd_check_report.cc
+          sensor_check.cc sensor_compare.cc step_sweep.cc crowd_measures.cc crowd_check.cc crowd_check_report.cc
   PUBLIC_DEPS crowdbench::scoring crowdbench::crowd_flow crowdbench::euclidean_clusters crowdbench::hog
               crowdbench::perception crowdbench::render crowdbench::sim
-              crowdbench::crowds yaml-cpp nlohmann_json::nlohmann_json)
+              crowdbench::crowds yaml-cpp nlohmann_json::nlohmann_json
+              pcl_io)  # sensor-compare reads a user's organised PCD frames
 target_include_directories(crowdbench_apps PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 add_executable(crowdbench main.cc)

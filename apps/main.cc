@@ -7,6 +7,7 @@
 //   crowdbench step-sweep [SCENARIO.yaml] [--steps 2,4,8,16] [--frames N] [--flow dis|farneback]
 //                         [--out DIR] [--force]
 //   crowdbench sensor-check [--out DIR] [--force] [--frames N] [--model kinect_v1|kinect_v2|both]
+//   crowdbench sensor-compare REAL... [--scene SCENARIO] [--frames N] [--focal-px F] [--out DIR] [--force]
 //   crowdbench crowd-check [--out DIR] [--force] [--quick] [--seed N] [--model NAME]
 // Exit status: 0 done, 1 error (one line on stderr), 2 crowd-check ran and a check failed (one
 // line on stderr names them), 130 / 143 stopped by SIGINT / SIGTERM.
@@ -27,6 +28,7 @@
 #include "apps/scenario.h"
 #include "apps/schema_doc.h"
 #include "apps/sensor_check.h"
+#include "apps/sensor_compare.h"
 #include "apps/step_sweep.h"
 #include "common/error.h"
 #include "common/files.h"
@@ -97,6 +99,14 @@ struct CheckArgs {
   int frames = 40;
 };
 
+struct CompareArgs {
+  std::vector<std::string> real;
+  std::string scene, out = "runs/sensor_compare";
+  bool force = false;
+  int frames = 10;
+  double focal_px = 0;
+};
+
 struct CrowdCheckArgs {
   std::string out = "runs/crowd_check", seed = "1", model, scenario;
   bool force = false, quick = false;
@@ -154,6 +164,22 @@ CLI::App* AddSensorCheck(CLI::App& app, CheckArgs* a) {
   check->add_option("--model", a->model, "kinect_v1, kinect_v2 or both")
       ->check(CLI::IsMember({"kinect_v1", "kinect_v2", "both"}));
   return check;
+}
+
+CLI::App* AddSensorCompare(CLI::App& app, CompareArgs* a) {
+  CLI::App* compare = app.add_subcommand(
+      "sensor-compare",
+      "Compare your own recorded depth frames with the bench's frames of a matching scene");
+  compare->add_option("real", a->real, "Recorded frames: 16-bit depth PNG (mm) or organised PCD")
+      ->required();
+  compare->add_option("--scene", a->scene, "Scenario of the bench's frames (the built-in default without one)");
+  compare->add_option("--frames", a->frames, "Bench frames from the scenario's start")
+      ->check(CLI::Range(1, 1000));
+  compare->add_option("--focal-px", a->focal_px,
+                      "Focal length of the recorded frames (default: from a cloud's points, else the bench's)")
+      ->check(CLI::Range(1.0, 10000.0));
+  AddOutput(compare, &a->out, &a->force, "runs/sensor_compare");
+  return compare;
 }
 
 CLI::App* AddCrowdCheck(CLI::App& app, CrowdCheckArgs* a) {
@@ -274,6 +300,22 @@ int SensorCheck(const CheckArgs& a, std::string* output) {
   return 0;
 }
 
+int SensorCompare(const CompareArgs& a, std::string* output) {
+  cb::apps::SensorCompareOptions o;
+  for (const std::string& p : a.real) o.real.emplace_back(p);
+  if (!a.scene.empty()) o.scene = a.scene;
+  o.frames = a.frames;
+  if (a.focal_px > 0) o.focal_px = a.focal_px;
+  *output = a.out;
+  cb::CheckOutputDir(a.out, a.force);
+  o.progress = [](const std::string& line) { std::fprintf(stderr, "sensor-compare: %s\n", line.c_str()); };
+  const cb::apps::SensorCompareResult r = cb::apps::RunSensorCompare(o);
+  cb::apps::WriteSensorCompare(r, a.out, a.force);
+  std::cout << cb::apps::SensorCompareTable(r);
+  std::cout << "results: " << a.out << "/ (sensor_compare.txt, sensor_compare.csv, sensor_compare.png)\n";
+  return 0;
+}
+
 int CrowdCheck(const CrowdCheckArgs& a, std::string* output) {
   cb::apps::CrowdCheckOptions o = a.quick ? cb::apps::CrowdCheckOptions::Quick()
                                           : cb::apps::CrowdCheckOptions{};
@@ -344,6 +386,7 @@ int main(int argc, char** argv) {
   std::string validate_path;
   GalleryArgs gallery_args;
   CheckArgs check_args;
+  CompareArgs compare_args;
   CrowdCheckArgs crowd_check_args;
   SweepArgs sweep_args;
   SchemaArgs schema_args;
@@ -351,6 +394,7 @@ int main(int argc, char** argv) {
   CLI::App* validate = AddValidate(app, &validate_path);
   CLI::App* gallery = AddGallery(app, &gallery_args);
   CLI::App* check = AddSensorCheck(app, &check_args);
+  CLI::App* compare = AddSensorCompare(app, &compare_args);
   CLI::App* crowd_check = AddCrowdCheck(app, &crowd_check_args);
   CLI::App* sweep = AddStepSweep(app, &sweep_args);
   CLI::App* schema = AddSchema(app, &schema_args);
@@ -371,6 +415,7 @@ int main(int argc, char** argv) {
     if (*gallery) return Gallery(gallery_args, &output);
     if (*sweep) return StepSweep(sweep_args, &output);
     if (*check) return SensorCheck(check_args, &output);
+    if (*compare) return SensorCompare(compare_args, &output);
     if (*crowd_check) return CrowdCheck(crowd_check_args, &output);
     if (*run) return Run(run_args, &output);
     return 1;

@@ -38,7 +38,7 @@ struct Scenario {
   /// Every registered method's parameters (read and checked whether or not it runs).
   perception::MethodConfigs method_configs = DefaultMethodConfigs();
   scoring::ScoringConfig scoring;
-  /// Seed 000's group measures (scoring.groups); range_m is the sensor's, set by CrowdScoring().
+  /// Seed 000's group measures (scoring.groups); range_m is set by CrowdScoring().
   scoring::CrowdScoringConfig group_scoring;
   bool save_frames = false;
   bool visibility = true;
@@ -48,7 +48,8 @@ struct Scenario {
   std::string AgentsText() const;
   /// The frame generator's settings for this scenario.
   render::FrameSourceConfig SourceConfig() const;
-  /// The group measures' settings: the population ends at the sensor's range.
+  /// The group measures' settings: the population ends at the sensor's range or at crowd_flow's
+  /// maximum depth, whichever is nearer.
   scoring::CrowdScoringConfig CrowdScoring() const;
 };
 

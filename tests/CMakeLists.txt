@@ -17,6 +17,9 @@ crowdbench_add_test(crowd_scenario_test SOURCES crowds/crowd_scenario_test.cc DE
 crowdbench_add_test(body_test SOURCES crowds/body_test.cc DEPS crowdbench::render crowdbench::scoring)
 crowdbench_add_test(sensor_check_test SOURCES apps/sensor_check_test.cc DEPS crowdbench::apps
                     LABEL scenario)
+crowdbench_add_test(sensor_compare_test SOURCES apps/sensor_compare_test.cc DEPS crowdbench::apps)
+target_compile_definitions(sensor_compare_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
+add_dependencies(sensor_compare_test crowdbench)
 crowdbench_add_test(ground_plane_test SOURCES perception/ground_plane/ground_plane_test.cc
                     DEPS crowdbench::ground_plane)
 crowdbench_add_test(euclidean_clusters_test

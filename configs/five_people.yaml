@@ -1,0 +1,24 @@
+# A scene like PCL's five_people frame (a Kinect v1-class sensor; ../shared/data/real-depth):
+# five people walking away down a corridor 3.6 m wide at 1.8-3.1 m from the sensor, the end
+# wall at 9.8 m. For `crowdbench sensor-compare five_people.pcd --scene configs/five_people.yaml`.
+name: five_people
+seed: 5
+duration_s: 1.0
+frame_rate_hz: 15
+scene:
+  hall:
+    min_m: [-0.5, -1.8]
+    max_m: [9.8, 1.8]
+    wall_height_m: 2.8
+sensor:
+  model: kinect_v1
+  height_m: 1.5
+  pitch_deg: -6.0
+agents:
+  - {id: 1, path_m: [[2.0, 1.15], [8.0, 1.15]], speed_mps: 1.0, height_m: 1.80}
+  - {id: 2, path_m: [[2.3, 0.55], [8.3, 0.55]], speed_mps: 1.0, height_m: 1.65}
+  - {id: 3, path_m: [[3.1, 0.0], [9.1, 0.0]], speed_mps: 1.0, height_m: 1.78}
+  - {id: 4, path_m: [[3.0, -0.45], [9.0, -0.45]], speed_mps: 1.0, height_m: 1.75}
+  - {id: 5, path_m: [[1.8, -1.0], [7.8, -1.0]], speed_mps: 1.0, height_m: 1.82}
+perception:
+  methods: [euclidean_clusters]
