@@ -1,6 +1,7 @@
 # A scene like PCL's five_people frame (a Kinect v1-class sensor; ../shared/data/real-depth):
 # five people walking away down a corridor 3.6 m wide at 1.8-3.1 m from the sensor, the end
-# wall at 9.8 m. For `crowdbench sensor-compare five_people.pcd --scene configs/five_people.yaml`.
+# wall at 9.8 m, the depth registered into the colour camera as the real cloud is. For
+# `crowdbench sensor-compare five_people.pcd --scene configs/five_people.yaml`.
 name: five_people
 seed: 5
 duration_s: 1.0
@@ -14,6 +15,9 @@ sensor:
   model: kinect_v1
   height_m: 1.5
   pitch_deg: -6.0
+  fovy_deg: 49.1          # OpenNI registered: the colour camera, f = 525 px
+  kinect_v1:
+    registration: {enabled: true}
 agents:
   - {id: 1, path_m: [[2.0, 1.15], [8.0, 1.15]], speed_mps: 1.0, height_m: 1.80}
   - {id: 2, path_m: [[2.3, 0.55], [8.3, 0.55]], speed_mps: 1.0, height_m: 1.65}

@@ -220,6 +220,7 @@ const char* InvalidReasonName(InvalidReason reason) {
     case InvalidReason::kGrazing: return "grazing";
     case InvalidReason::kDarkMaterial: return "dark_material";
     case InvalidReason::kDropout: return "dropout";
+    case InvalidReason::kRegistration: return "registration";
   }
   return "unknown";
 }
@@ -234,6 +235,7 @@ cv::Vec3b InvalidReasonColor(InvalidReason reason) {
     case InvalidReason::kGrazing: return {0, 128, 255};     // orange
     case InvalidReason::kDarkMaterial: return {60, 20, 220};  // red
     case InvalidReason::kDropout: return {255, 255, 255};   // white
+    case InvalidReason::kRegistration: return {140, 60, 120};  // purple
   }
   return {0, 0, 0};
 }

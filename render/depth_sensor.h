@@ -40,9 +40,11 @@ enum class InvalidReason : uint8_t {
                       ///< v2: removed by the driver's flying-pixel filter).
   kGrazing = 5,       ///< Surface seen within the grazing limit of edge-on.
   kDarkMaterial = 6,  ///< Too little IR comes back (hair, black cloth, with distance).
-  kDropout = 7,       ///< Random speckle dropout.
+  kDropout = 7,       ///< An isolated hole (speckle dropout).
+  kRegistration = 8,  ///< Registered into the colour camera: no depth pixel maps here (outside
+                      ///< the IR camera's view, or hidden from it).
 };
-inline constexpr int kInvalidReasonCount = 8;
+inline constexpr int kInvalidReasonCount = 9;
 const char* InvalidReasonName(InvalidReason reason);
 /// BGR colour of each reason in the exported reason images (valid: black).
 cv::Vec3b InvalidReasonColor(InvalidReason reason);
@@ -146,6 +148,26 @@ struct DropoutConfig {
   }
 };
 
+/// OpenNI's registration mode (`depth_registration`): the depth the driver gives is the IR
+/// camera's mapped into the colour camera (render/registration.h). The scenario's camera is then
+/// the colour camera (sensor.fovy_deg, width_px, height_px; OpenNI's 640 × 480 at f ≈ 525 px is
+/// fovy_deg 49.1), the IR camera sits color_offset_m along −x from it (the colour camera lies
+/// between the IR camera and the projector) with its own field of view, and the projector
+/// baseline_m from the IR camera.
+struct RegistrationConfig {
+  bool enabled = false;
+  double color_offset_m = 0.025;
+  double ir_fovy_deg = 45.6;  ///< f ≈ 571 px at 480 rows
+
+  void Serialize(config::Archive& a) {
+    a.Visit({"enabled", "depth mapped into the colour camera (the scenario's camera)"}, &enabled);
+    a.Visit({"color_offset_m", "the colour camera's offset from the IR camera along x"},
+            &color_offset_m, config::Closed(-0.5, 0.5));
+    a.Visit({"ir_fovy_deg", "the IR camera's vertical field of view"}, &ir_fovy_deg,
+            config::Open(1, 170));
+  }
+};
+
 struct KinectV1Config {
   /// 0.5 m (render_kinect's near limit) to 10 m: a real v1 reports depth far beyond the 4–6 m
   /// usually quoted, noisier with distance (PCL's five_people: 10 % of the valid pixels beyond
@@ -182,6 +204,7 @@ struct KinectV1Config {
   /// (a little less with lateral noise), as a real v1 frame's edges do in 68–73 %
   /// (docs/sensor.md); 1: every edge pixel, both sides.
   double clean_side_edge_share = 0.15;
+  RegistrationConfig registration;
   GrazingConfig grazing;
   DarkMaterialConfig dark_material;
   /// Isolated holes: 0.2 % of the pixels, 20 % of hair at 1 m, give a real v1 frame's holes
@@ -214,6 +237,7 @@ struct KinectV1Config {
     config::VisitStruct(a, {"edge", "depth discontinuities"}, &edge);
     a.Visit({"clean_side_edge_share", "share of edge pixels lost on the side away from the shadow"},
             &clean_side_edge_share, config::Closed(0, 1));
+    config::VisitStruct(a, {"registration", "depth registered into the colour camera"}, &registration);
     config::VisitStruct(a, {"grazing", "grazing angles"}, &grazing);
     config::VisitStruct(a, {"dark_material", "IR-dark materials"}, &dark_material);
     config::VisitStruct(a, {"dropout", "speckle dropouts"}, &dropout);
@@ -319,6 +343,8 @@ struct DepthSensorConfig {
   bool NeedsProjectorDepth() const {
     return model == DepthModel::kKinectV1 && kinect_v1.projector_shadow;
   }
+  /// Whether the depth is registered into the colour camera (RegistrationConfig).
+  bool Registered() const { return model == DepthModel::kKinectV1 && kinect_v1.registration.enabled; }
   /// Every effect off: depth and colour pass through unchanged.
   static DepthSensorConfig AllOff(DepthModel model);
 };

@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "common/stopwatch.h"
+#include "render/registration.h"
 
 namespace crowdbench::render {
 
@@ -10,7 +11,11 @@ FrameSource::FrameSource(const FrameSourceConfig& config) : config_(config) {
   egl_ = std::make_unique<EglContext>();
   world_ = std::make_unique<sim::World>(config_.world);
   renderer_ = std::make_unique<Renderer>(*world_);
-  sensor_ = std::make_unique<DepthSensor>(config_.sensor, renderer_->intrinsics());
+  const Intrinsics& main = renderer_->intrinsics();
+  ir_ = config_.sensor.Registered()
+            ? Intrinsics::FromFovy(config_.sensor.kinect_v1.registration.ir_fovy_deg, main.width, main.height)
+            : main;
+  sensor_ = std::make_unique<DepthSensor>(config_.sensor, ir_);
 }
 
 void FrameSource::ImageMotion(const sim::TruthFrame& truth, double exposure_s, cv::Mat* motion_px) {
@@ -59,11 +64,27 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   const DropoutConfig& holes =
       sc.model == DepthModel::kKinectV2 ? sc.kinect_v2.dropout : sc.kinect_v1.dropout;
   const bool hair = sc.model != DepthModel::kIdeal && holes.enabled && holes.hair_probability > 0;
-  renderer_->RenderSegmentation(*world_, &agent_index_, dark ? &ir_reflectance_ : nullptr,
-                                hair ? &ir_hair_ : nullptr);
-  t.segmentation_ms = rt.segmentation_ms;
+  // Registered: the main camera is the colour camera; the sensor model works in the IR camera,
+  // color_offset_m along −x with its own focal length, and the projector baseline_m beyond it.
+  const bool registered = sc.Registered();
+  const SideView ir_view{registered ? -sc.kinect_v1.registration.color_offset_m : 0.0,
+                         ir_.fy / renderer_->intrinsics().fy};
+  if (registered) {
+    renderer_->RenderSegmentation(*world_, &agent_index_);
+    t.segmentation_ms = rt.segmentation_ms;
+    renderer_->RenderShiftedDepth(*world_, ir_view, &ir_depth_);
+    if (dark || hair)
+      renderer_->RenderSegmentation(*world_, &ir_index_, dark ? &ir_reflectance_ : nullptr,
+                                    hair ? &ir_hair_ : nullptr, ir_view);
+    t.segmentation_ms += rt.segmentation_ms;
+  } else {
+    renderer_->RenderSegmentation(*world_, &agent_index_, dark ? &ir_reflectance_ : nullptr,
+                                  hair ? &ir_hair_ : nullptr);
+    t.segmentation_ms = rt.segmentation_ms;
+  }
   if (sc.NeedsProjectorDepth()) {
-    renderer_->RenderShiftedDepth(*world_, sc.kinect_v1.baseline_m, &projector_depth_);
+    renderer_->RenderShiftedDepth(
+        *world_, {ir_view.offset_x_m + sc.kinect_v1.baseline_m, ir_view.focal_scale}, &projector_depth_);
     t.projector_ms = rt.projector_ms;
   }
   sw.Lap();
@@ -71,11 +92,17 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   const double kinematic_truth_ms = sw.Lap();
 
   SensorInputs in;
-  in.ideal_depth_m = &ideal_depth_;
+  in.ideal_depth_m = registered ? &ir_depth_ : &ideal_depth_;
   in.projector_depth_m = sc.NeedsProjectorDepth() ? &projector_depth_ : nullptr;
   in.ir_reflectance = dark ? &ir_reflectance_ : nullptr;
   in.ir_hair = hair ? &ir_hair_ : nullptr;
-  sensor_->Apply(in, frame->index, &frame->depth_m, &frame->invalid);
+  if (registered) {
+    sensor_->Apply(in, frame->index, &ir_measured_, &ir_reason_);
+    RegisterDepth(ir_measured_, ir_reason_, ir_depth_, ir_, renderer_->intrinsics(),
+                  sc.kinect_v1.registration.color_offset_m, &frame->depth_m, &frame->invalid);
+  } else {
+    sensor_->Apply(in, frame->index, &frame->depth_m, &frame->invalid);
+  }
   t.sensor_depth_ms = sw.Lap();
   const bool blur = sc.model != DepthModel::kIdeal && sc.color.motion_blur;
   if (blur) ImageMotion(*truth, sc.color.exposure_s, &motion_px_);
@@ -114,6 +141,7 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   if (images) {
     images->agent_index = agent_index_.clone();
     images->ideal_depth_m = ideal_depth_.clone();
+    images->ir_ideal_depth_m = registered ? ir_depth_.clone() : cv::Mat();
     images->projector_depth_m = sc.NeedsProjectorDepth() ? projector_depth_.clone() : cv::Mat();
     images->ir_reflectance = dark ? ir_reflectance_.clone() : cv::Mat();
     images->ir_hair = hair ? ir_hair_.clone() : cv::Mat();

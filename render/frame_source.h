@@ -56,8 +56,10 @@ class FrameSource {
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<DepthSensor> sensor_;
+  Intrinsics ir_;  // the depth (IR) camera: the renderer's own unless registered
   int next_index_ = 0;
   cv::Mat agent_index_, ideal_depth_, projector_depth_, ir_reflectance_, ir_hair_, motion_px_;
+  cv::Mat ir_depth_, ir_measured_, ir_reason_, ir_index_;  // registered: the IR camera's view
 };
 
 }  // namespace crowdbench::render

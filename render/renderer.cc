@@ -112,12 +112,7 @@ void Renderer::LineariseDepth(cv::Mat* depth_m) const {
   });
 }
 
-void Renderer::RenderShiftedDepth(const sim::World& world, double offset_x_m, cv::Mat* depth_m) {
-  Stopwatch sw;
-  const int full_ngeom = scene_.ngeom;
-  saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
-  CullToFrustum(world, all_geoms_, offset_x_m);
-  const mjvGLCamera eye[2] = {scene_.camera[0], scene_.camera[1]};
+void Renderer::PlaceSideView(const mjvGLCamera eye[2], const SideView& view) {
   for (int e = 0; e < 2; ++e) {
     mjvGLCamera& cam = scene_.camera[e];
     // right = forward × up (MuJoCo's camera looks along −z with y up, x right).
@@ -126,8 +121,27 @@ void Renderer::RenderShiftedDepth(const sim::World& world, double offset_x_m, cv
     const float right[3] = {f[1] * u[2] - f[2] * u[1], f[2] * u[0] - f[0] * u[2],
                             f[0] * u[1] - f[1] * u[0]};
     for (int i = 0; i < 3; ++i)
-      cam.pos[i] = eye[e].pos[i] + static_cast<float>(offset_x_m) * right[i];
+      cam.pos[i] = eye[e].pos[i] + static_cast<float>(view.offset_x_m) * right[i];
+    // A longer focal length is a narrower frustum at the same near plane.
+    const float shrink = static_cast<float>(1.0 / view.focal_scale);
+    cam.frustum_center = eye[e].frustum_center * shrink;
+    cam.frustum_bottom = eye[e].frustum_bottom * shrink;
+    cam.frustum_top = eye[e].frustum_top * shrink;
   }
+}
+
+void Renderer::RenderShiftedDepth(const sim::World& world, const SideView& view, cv::Mat* depth_m) {
+  Stopwatch sw;
+  const int full_ngeom = scene_.ngeom;
+  saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
+  // The main camera's frustum, moved: it holds a narrower one's (focal_scale ≥ 1) too.
+  CullToFrustum(world, all_geoms_, view.focal_scale >= 1.0 ? view.offset_x_m : 0.0);
+  if (view.focal_scale < 1.0) {  // a wider view: keep every geom
+    std::copy(all_geoms_.begin(), all_geoms_.end(), scene_.geoms);
+    scene_.ngeom = static_cast<int>(all_geoms_.size());
+  }
+  const mjvGLCamera eye[2] = {scene_.camera[0], scene_.camera[1]};
+  PlaceSideView(eye, view);
   // Flat shading: only depth is read, and the segmentation mode skips lighting and textures.
   scene_.flags[mjRND_SEGMENT] = 1;
   mjr_render(viewport_, &scene_, &context_);
@@ -206,7 +220,8 @@ void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* ag
 }
 
 void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
-                                  cv::Mat* ir_reflectance, cv::Mat* ir_hair) {
+                                  cv::Mat* ir_reflectance, cv::Mat* ir_hair,
+                                  const SideView& view) {
   Stopwatch sw;
   const std::vector<int> segid_agent = SegidToAgent(world);
   std::vector<float> segid_reflectance;
@@ -222,15 +237,26 @@ void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
   // no agent pixel (see World::GeomCanHideAgents). segid stays with each copied geom.
   const int full_ngeom = scene_.ngeom;
   saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
+  // A side view culls against its own frustum (the main one's, moved: it holds a narrower one).
+  const bool side = view.offset_x_m != 0.0 || view.focal_scale != 1.0;
+  if (side && view.focal_scale >= 1.0) CullToFrustum(world, all_geoms_, view.offset_x_m);
+  std::vector<mjvGeom> side_culled;
+  if (side && view.focal_scale >= 1.0) side_culled.assign(scene_.geoms, scene_.geoms + scene_.ngeom);
+  const std::vector<mjvGeom>& candidates =
+      !side ? saved_geoms_ : view.focal_scale >= 1.0 ? side_culled : all_geoms_;
   int k = 0;
-  for (const mjvGeom& g : saved_geoms_) {
+  for (const mjvGeom& g : candidates) {
     if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && !world.GeomCanHideAgents(g.objid)) continue;
     scene_.geoms[k++] = g;
   }
   scene_.ngeom = k;
   scene_.flags[mjRND_SEGMENT] = 1;
   scene_.flags[mjRND_IDCOLOR] = 1;
+  const mjvGLCamera eye[2] = {scene_.camera[0], scene_.camera[1]};
+  PlaceSideView(eye, view);
   mjr_render(viewport_, &scene_, &context_);
+  scene_.camera[0] = eye[0];
+  scene_.camera[1] = eye[1];
   ReadSegmentation(segid_agent, agent_index, &segid_reflectance, ir_reflectance, &segid_hair,
                    ir_hair);
   scene_.flags[mjRND_SEGMENT] = 0;

@@ -31,6 +31,15 @@ struct RenderTimings {
   int visibility_passes = 0;
 };
 
+/// A camera beside the main one: offset_x_m along the main camera's x axis, the same
+/// orientation, image size and principal point, and focal_scale × its focal length (a depth
+/// sensor's IR camera and projector beside its colour camera, or the projector beside the IR
+/// camera).
+struct SideView {
+  double offset_x_m = 0.0;
+  double focal_scale = 1.0;
+};
+
 class Renderer {
  public:
   /// @pre an OpenGL context is current. @throws Error if the offscreen buffer is unavailable.
@@ -52,12 +61,14 @@ class Renderer {
   /// With `ir_reflectance` (CV_32F), also the IR reflectance of what each pixel shows
   /// (World::GeomIrReflectance; the floor and walls, left out of this pass, read 0.5); with
   /// `ir_hair` (CV_8U), 1 where the pixel shows hair (World::GeomIsHair), else 0.
+  /// `view`: seen from a camera beside the main one (SideView).
   void RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
-                          cv::Mat* ir_reflectance = nullptr, cv::Mat* ir_hair = nullptr);
-  /// Planar depth seen from the camera moved by offset_x_m along its own x axis, same orientation
-  /// and intrinsics (a structured-light sensor's IR projector), flat-shaded. Planar depth is the
-  /// same in both frames for the same point, so the images compare directly.
-  void RenderShiftedDepth(const sim::World& world, double offset_x_m, cv::Mat* depth_m);
+                          cv::Mat* ir_reflectance = nullptr, cv::Mat* ir_hair = nullptr,
+                          const SideView& view = {});
+  /// Planar depth seen from a camera beside the main one (a structured-light sensor's IR
+  /// projector, or its IR camera beside the colour camera), flat-shaded. Planar depth is the same
+  /// in both frames for the same point, so the images compare directly.
+  void RenderShiftedDepth(const sim::World& world, const SideView& view, cv::Mat* depth_m);
   /// Fills visible_px and box from `agent_index`; with `silhouettes` also unoccluded_px,
   /// silhouette_px, visibility and truncated (else visibility = -1). Silhouettes come from id
   /// renders of the agents alone through windows that may reach past the image border, several
@@ -77,6 +88,8 @@ class Renderer {
   /// offset_x_m along the camera's x axis.
   void CullToFrustum(const sim::World& world, const std::vector<mjvGeom>& geoms, double offset_x_m);
   void LineariseDepth(cv::Mat* depth_m) const;
+  /// Moves scene_'s cameras to `view` (from `eye`, the main camera's).
+  void PlaceSideView(const mjvGLCamera eye[2], const SideView& view);
   std::vector<int> SegidToAgent(const sim::World& world) const;
   // AnnotateVisibility's steps (renderer.cc).
   struct AgentWindow;

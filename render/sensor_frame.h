@@ -35,6 +35,9 @@ struct TruthImages {
   /// the walls while someone is outside the hall); -1 = nothing, the floor, the other walls.
   cv::Mat agent_index;
   cv::Mat ideal_depth_m;  ///< CV_32F noise-free planar depth (m).
+  /// What the sensor model reads, in the IR camera's view: with the depth registered into the
+  /// colour camera (RegistrationConfig) that is not the view of the fields above.
+  cv::Mat ir_ideal_depth_m;   ///< CV_32F noise-free depth in the IR camera, registered only (else empty).
   cv::Mat projector_depth_m;  ///< CV_32F depth seen from the IR projector (v1 shadow), or empty.
   cv::Mat ir_reflectance;     ///< CV_32F IR reflectance per pixel (dark material), or empty.
   cv::Mat ir_hair;            ///< CV_8U, 1 where the pixel shows hair (the sensor's holes), or empty.

@@ -220,7 +220,7 @@ TEST(ScenarioTest, UnknownNestedKey) {
   EXPECT_CONTAINS(e, "range, baseline_m, disparity_step_px, axial_noise, "
                      "noise_includes_quantisation, lateral_noise, correlated_share, correlation_cell_px, "
                      "quantisation, projector_shadow, shadow_matched_min, shadow_matched_max, "
-                     "edge, clean_side_edge_share, grazing, dark_material, dropout)");
+                     "edge, clean_side_edge_share, registration, grazing, dark_material, dropout)");
   EXPECT_CONTAINS(ErrorOf("sensor:\n  kinect_v2:\n    edge: {radius: 2}\n"),
                   "t.yaml:3:12: sensor.kinect_v2.edge.radius: unknown key (allowed: enabled, "
                   "radius_px, jump_ratio)");

@@ -174,7 +174,7 @@ TEST(SensorFramePathTest, DefaultScenarioReportsEachReason) {
   RunOptions o;
   o.frames = 3;
   const RunResult r = RunScenario(DefaultScenario(), o);
-  ASSERT_EQ(r.invalid_fraction.size(), 7u);
+  ASSERT_EQ(r.invalid_fraction.size(), 8u);  // every reason but valid
   EXPECT_GT(r.invalid_fraction.at("shadow"), 0.001);
   EXPECT_GT(r.invalid_fraction.at("edge"), 0.005);
   EXPECT_GT(r.invalid_fraction.at("grazing"), 1e-5);  // pillar sides

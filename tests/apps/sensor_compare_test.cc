@@ -126,6 +126,35 @@ TEST(SensorCompareTest, RealFrameGivesItsPublishedFigures) {
   EXPECT_NEAR(r.p999_m, 9.8, 0.1);
 }
 
+// The bench's matching scene, registered into its colour camera as the real cloud is, against
+// the real frame: its border (13.8 % of the image: the IR camera's narrower view) comes out
+// within 25 %. Beside silhouettes on the side away from the shadow the colour camera's parallax
+// opens f_c · offset · (1/z_near − 1/z_far) px (up to 5 px for a person at 2 m before the end
+// wall), so the mean invalid run there exceeds 1 px (real 1.9 px; unregistered, the bench has
+// no border and 0.5 px there).
+TEST(SensorCompareTest, RegisteredSceneHasTheRealFramesBorderAndParallax) {
+  const fs::path real = "../shared/data/real-depth/five_people.pcd";
+  if (!fs::exists(real)) GTEST_SKIP() << real << " is absent (the shared data folder)";
+  SensorCompareOptions o;
+  o.real = {real};
+  o.scene = "configs/five_people.yaml";
+  o.frames = 3;
+  const SensorCompareResult r = RunSensorCompare(o);
+  int found = 0;
+  for (const CompareRow& row : r.rows) {
+    if (row.measure.rfind("border", 0) == 0) {
+      ++found;
+      EXPECT_EQ(row.Verdict(), "close") << "real " << *row.real << ", bench " << *row.bench;
+    }
+    if (row.measure == "invalid run, other side, mean") {
+      ++found;
+      ASSERT_TRUE(row.bench.has_value());
+      EXPECT_GT(*row.bench, 1.0);
+    }
+  }
+  EXPECT_EQ(found, 2);
+}
+
 fs::path Scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / "crowdbench_sensor_compare_test";
   fs::create_directories(dir);
