@@ -160,8 +160,8 @@ NoiseRow MeasureWall(DepthModel model, double d, double angle_deg, const SensorC
   row.step_model_m = sensor.QuantisationStep(row.z_mean_m);
   std::vector<double> count(render::kInvalidReasonCount, 0.0);
   std::vector<float> values;
-  double corr_sum = 0, residual2_sum = 0;
-  int corr_frames = 0, residual_frames = 0;
+  double corr_sum = 0, residual2_sum = 0, patch_corr_sum = 0;
+  int corr_frames = 0, residual_frames = 0, patch_corr_frames = 0;
   for (int pass = 0; pass < 2; ++pass) {
     const render::DepthSensor& s = pass == 0 ? sensor : axial_only;
     // Per pixel of the region: the sum and the sum of squares of its error over the frames.
@@ -187,6 +187,8 @@ NoiseRow MeasureWall(DepthModel model, double d, double angle_deg, const SensorC
       if (const auto rho = NeighbourCorrelation(error)) corr_sum += *rho, ++corr_frames;
       const cv::Rect patch(cx - 7, cy - 7, 15, 15);
       if (const auto rms = PlaneResidual_m(depth(patch))) residual2_sum += *rms * *rms, ++residual_frames;
+      if (const auto res = PlaneResiduals_m(depth(patch)))
+        if (const auto rho = NeighbourCorrelation(*res)) patch_corr_sum += *rho, ++patch_corr_frames;
     }
     double var_sum = 0, fixed2_sum = 0;
     int pixels = 0, valid = 0;
@@ -208,6 +210,7 @@ NoiseRow MeasureWall(DepthModel model, double d, double angle_deg, const SensorC
   }
   row.neighbour_correlation = corr_frames ? corr_sum / corr_frames : 0.0;
   row.patch_residual_m = residual_frames ? std::sqrt(residual2_sum / residual_frames) : 0.0;
+  row.patch_correlation = patch_corr_frames ? patch_corr_sum / patch_corr_frames : 0.0;
   if (angle_deg == 0) {
     const double spread = 3.0 * row.sigma_model_m + 2.0 * row.step_model_m + 1e-3;
     row.step_m = LatticeStep(values, row.z_mean_m - spread, row.z_mean_m + spread);
@@ -419,14 +422,16 @@ std::string SensorCheckTable(const SensorCheckResult& r) {
   o << "(sigma: each pixel's spread over the frames, every effect on; axial: lateral noise off, "
        "against the model's axial formula; ratio = axial / model)\n";
   o << "\nThe error's shape in one frame (straight-on walls, every effect on):\n";
-  o << Format("%-10s %6s %12s %12s %10s\n", "model", "dist_m", "neighbour_r", "patch_rms_mm",
-              "fixed_mm");
+  o << Format("%-10s %6s %12s %12s %10s %10s\n", "model", "dist_m", "neighbour_r", "patch_rms_mm",
+              "patch_r", "fixed_mm");
   for (const NoiseRow& n : r.noise)
     if (n.angle_deg == 0)
-      o << Format("%-10s %6.2f %12.3f %12.2f %10.2f\n", n.model.c_str(), n.distance_m,
-                  n.neighbour_correlation, 1e3 * n.patch_residual_m, 1e3 * n.fixed_error_m);
+      o << Format("%-10s %6.2f %12.3f %12.2f %10.3f %10.2f\n", n.model.c_str(), n.distance_m,
+                  n.neighbour_correlation, 1e3 * n.patch_residual_m, n.patch_correlation,
+                  1e3 * n.fixed_error_m);
   o << "(neighbour_r: correlation of horizontally neighbouring errors; patch_rms: left on 15 x 15 "
-       "px after a plane fit; fixed: RMS of each pixel's mean error over the frames)\n";
+       "px after a plane fit; patch_r: neighbour correlation of that residual, as sensor-compare "
+       "measures a real frame; fixed: RMS of each pixel's mean error over the frames)\n";
   o << "\nAgainst real frames (within 25 %):\n";
   for (const RealFrameFigure& real : RealFrameFigures())
     for (const NoiseRow& n : r.noise) {
@@ -497,12 +502,13 @@ std::string SensorCheckTable(const SensorCheckResult& r) {
 std::string NoiseCsv(const SensorCheckResult& r) {
   std::ostringstream o;
   o << "model,distance_m,angle_deg,z_mean_m,sigma_m,sigma_axial_m,sigma_model_m,step_m,"
-       "step_model_m,valid_share,neighbour_correlation,patch_residual_m,fixed_error_m\n";
+       "step_model_m,valid_share,neighbour_correlation,patch_residual_m,patch_correlation,"
+       "fixed_error_m\n";
   for (const NoiseRow& n : r.noise)
-    o << Format("%s,%.3f,%.1f,%.6f,%.7f,%.7f,%.7f,%.7f,%.7f,%.5f,%.4f,%.7f,%.7f\n", n.model.c_str(),
+    o << Format("%s,%.3f,%.1f,%.6f,%.7f,%.7f,%.7f,%.7f,%.7f,%.5f,%.4f,%.7f,%.4f,%.7f\n", n.model.c_str(),
                 n.distance_m, n.angle_deg, n.z_mean_m, n.sigma_m, n.sigma_axial_m, n.sigma_model_m,
                 n.step_m, n.step_model_m, n.valid_share, n.neighbour_correlation,
-                n.patch_residual_m, n.fixed_error_m);
+                n.patch_residual_m, n.patch_correlation, n.fixed_error_m);
   return o.str();
 }
 

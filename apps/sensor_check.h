@@ -46,6 +46,8 @@ struct NoiseRow {
   /// 15 × 15 px patch after a least-squares plane fit.
   double neighbour_correlation = 0;
   double patch_residual_m = 0;
+  /// The neighbour correlation of that patch's residual (sensor-compare's tile statistic).
+  double patch_correlation = 0;
   /// RMS over the region of each pixel's error averaged over the frames: what stays put from
   /// frame to frame (the device's systematic error; plus σ / √frames of noise).
   double fixed_error_m = 0;

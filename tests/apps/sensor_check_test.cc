@@ -168,6 +168,38 @@ TEST(SensorFramePathTest, EverythingOffIsTheIdealRenderAndSeedsRepeat) {
   EXPECT_GT(cv::norm(c.bgr, d.bgr, cv::NORM_INF), 0.0);
 }
 
+// Dark hair at 1.8-3.1 m is kept, as in PCL's five_people frame, where every head's top is valid
+// (at 1.68-1.76 m above the floor, dark hair included): in the scene made to resemble it
+// (registered, five people with the default dark brown hair), each person's highest measured
+// point lies within 4 cm of the top of their head. (With hair at its luminance, it was lost
+// beyond 1.4 m and the tops came out 16 cm low.)
+TEST(SensorFramePathTest, DarkHairIsKeptAtThreeMetresLikeTheRealFrame) {
+  const Scenario s = LoadScenarioFile("configs/five_people.yaml");
+  render::FrameSource source(s.SourceConfig());
+  render::SensorFrame frame;
+  sim::TruthFrame truth;
+  render::TruthImages images;
+  source.Next(&frame, &truth, &images, nullptr);
+  const Eigen::Isometry3d X_WC = source.world().X_WC();
+  std::vector<double> top(truth.agents.size(), -1.0);
+  const render::Intrinsics& k = frame.intrinsics;
+  for (int v = 0; v < frame.depth_m.rows; ++v)
+    for (int u = 0; u < frame.depth_m.cols; ++u) {
+      const int a = images.agent_index.at<int32_t>(v, u);
+      const float z = frame.depth_m.at<float>(v, u), z0 = images.ideal_depth_m.at<float>(v, u);
+      // The measured point on the agent's own surface (not the wall that registration or
+      // lateral noise puts beside its edge).
+      if (a < 0 || !(z > 0) || std::abs(z - z0) > 0.1) continue;
+      top[a] = std::max(top[a], (X_WC * k.Unproject(u, v, z)).z());
+    }
+  ASSERT_EQ(truth.agents.size(), 5u);
+  for (size_t a = 0; a < truth.agents.size(); ++a) {
+    const double head_top = truth.agents[a].people[0].head_top_W.z();
+    EXPECT_NEAR(top[a], head_top, 0.04) << "agent " << truth.agents[a].id;
+    EXPECT_LT(truth.agents[a].visible_centroid_W.x(), 3.5);  // 1.8–3.1 m away
+  }
+}
+
 // The default scenario reports a share for every reason, and a real scene has the geometric
 // ones: shadows beside people, edges round them, the pillar's sides seen edge-on.
 TEST(SensorFramePathTest, DefaultScenarioReportsEachReason) {
