@@ -267,8 +267,9 @@ void SerializeSensor(Archive& a, Scenario* sc, Read* r) {
   sim::CameraMount& cam = sc->world.camera;
   sc->sensor.Serialize(a);
   if (a.Reading()) {
-    // The model's image is the default (kinect_v2: 512 × 424 px at 365.5 px).
-    const render::ImageFormat image = render::DepthImageFormat(sc->sensor.model);
+    // The model's image is the default (kinect_v2: 512 × 424 px at 365.5 px; registered, the
+    // colour camera's).
+    const render::ImageFormat image = render::CameraImageFormat(sc->sensor);
     cam.width_px = image.width_px;
     cam.height_px = image.height_px;
     cam.fovy_deg = image.fovy_deg;

@@ -15,7 +15,6 @@ sensor:
   model: kinect_v1
   height_m: 1.5
   pitch_deg: -6.0
-  fovy_deg: 49.1          # OpenNI registered: the colour camera, f = 525 px
   kinect_v1:
     registration: {enabled: true}
 agents:

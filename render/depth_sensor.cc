@@ -210,6 +210,14 @@ ImageFormat DepthImageFormat(DepthModel model) {
   return {kinect_v1.width_px, kinect_v1.height_px, kinect_v1.fovy_deg};
 }
 
+ImageFormat CameraImageFormat(const DepthSensorConfig& config) {
+  if (!config.Registration()) return DepthImageFormat(config.model);
+  auto format = [](int w, int h, double f_px) {
+    return ImageFormat{w, h, 2.0 * std::atan(0.5 * h / f_px) * 180.0 / M_PI};
+  };
+  return config.model == DepthModel::kKinectV2 ? format(960, 540, 540.7) : format(640, 480, 525.0);
+}
+
 const char* InvalidReasonName(InvalidReason reason) {
   switch (reason) {
     case InvalidReason::kValid: return "valid";

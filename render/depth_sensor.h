@@ -67,6 +67,10 @@ struct ImageFormat {
   double fovy_deg;
 };
 ImageFormat DepthImageFormat(DepthModel model);
+/// The image the scenario's camera gives by default: the depth camera's, or with registration
+/// the colour camera's (Kinect v1 640 × 480 at f = 525 px; Kinect v2 960 × 540 at f = 540.7 px).
+struct DepthSensorConfig;
+ImageFormat CameraImageFormat(const DepthSensorConfig& config);
 
 struct RangeLimits {
   bool enabled = true;
@@ -148,16 +152,18 @@ struct DropoutConfig {
   }
 };
 
-/// OpenNI's registration mode (`depth_registration`): the depth the driver gives is the IR
-/// camera's mapped into the colour camera (render/registration.h). The scenario's camera is then
-/// the colour camera (sensor.fovy_deg, width_px, height_px; OpenNI's 640 × 480 at f ≈ 525 px is
-/// fovy_deg 49.1), the IR camera sits color_offset_m along −x from it (the colour camera lies
-/// between the IR camera and the projector) with its own field of view, and the projector
-/// baseline_m from the IR camera.
+/// Depth registered into the colour camera, as a driver's registration mode gives it (the
+/// Kinect v1's OpenNI `depth_registration`; the Kinect v2's libfreenect2 registration, as
+/// iai_kinect2 publishes it at 960 × 540): the IR camera's depth mapped into the colour camera
+/// (render/registration.h). The scenario's camera is then the colour camera (sensor.fovy_deg or
+/// f_px, width_px, height_px; their defaults become the colour camera's: v1 640 × 480 at
+/// f = 525 px, v2 960 × 540 at f = 540.7 px). The IR camera sits color_offset_m along −x from it
+/// with its own image; a v1's projector sits baseline_m beyond the IR camera.
 struct RegistrationConfig {
   bool enabled = false;
-  double color_offset_m = 0.025;
-  double ir_fovy_deg = 45.6;  ///< f ≈ 571 px at 480 rows
+  double color_offset_m = 0.025;  ///< v1: the colour camera between the IR camera and projector
+  double ir_fovy_deg = 45.6;      ///< v1: f ≈ 571 px at 480 rows
+  int ir_width_px = 640, ir_height_px = 480;
 
   void Serialize(config::Archive& a) {
     a.Visit({"enabled", "depth mapped into the colour camera (the scenario's camera)"}, &enabled);
@@ -165,6 +171,8 @@ struct RegistrationConfig {
             &color_offset_m, config::Closed(-0.5, 0.5));
     a.Visit({"ir_fovy_deg", "the IR camera's vertical field of view"}, &ir_fovy_deg,
             config::Open(1, 170));
+    a.Visit({"ir_width_px", "the IR camera's image width"}, &ir_width_px, config::IntRange{16, 4096});
+    a.Visit({"ir_height_px", "the IR camera's image height"}, &ir_height_px, config::IntRange{16, 4096});
   }
 };
 
@@ -272,6 +280,9 @@ struct KinectV2Config {
   /// 0.003) where a real v2 does: on a wall at 1.4 m, 15–33 % of the corner pixels
   /// (docs/sensor.md). A calibration, not a published illumination profile.
   double illumination_exponent = 23.0;
+  /// libfreenect2's registration: the colour camera 5.2 cm along +x of the IR camera
+  /// (512 × 424 px at f = 365.5 px, 60.2° vertically).
+  RegistrationConfig registration{false, 0.052, 60.22, 512, 424};
   GrazingConfig grazing;
   DarkMaterialConfig dark_material{true, 0.0005, 8};
   DropoutConfig dropout;
@@ -293,6 +304,7 @@ struct KinectV2Config {
     config::VisitStruct(a, {"edge", "depth discontinuities"}, &edge);
     a.Visit({"output_step_m", "output depth step (0: off)"}, &output_step_m,
             config::Closed(0, 0.1));
+    config::VisitStruct(a, {"registration", "depth registered into the colour camera"}, &registration);
     a.Visit({"illumination_exponent", "return falls as cos^n of the angle off the optical axis"},
             &illumination_exponent, config::Closed(0, 100));
     config::VisitStruct(a, {"grazing", "grazing angles"}, &grazing);
@@ -343,8 +355,13 @@ struct DepthSensorConfig {
   bool NeedsProjectorDepth() const {
     return model == DepthModel::kKinectV1 && kinect_v1.projector_shadow;
   }
-  /// Whether the depth is registered into the colour camera (RegistrationConfig).
-  bool Registered() const { return model == DepthModel::kKinectV1 && kinect_v1.registration.enabled; }
+  /// The registration in force (RegistrationConfig), or null.
+  const RegistrationConfig* Registration() const {
+    const RegistrationConfig* r = model == DepthModel::kKinectV1   ? &kinect_v1.registration
+                                  : model == DepthModel::kKinectV2 ? &kinect_v2.registration
+                                                                   : nullptr;
+    return r && r->enabled ? r : nullptr;
+  }
   /// Every effect off: depth and colour pass through unchanged.
   static DepthSensorConfig AllOff(DepthModel model);
 };

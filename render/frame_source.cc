@@ -11,10 +11,14 @@ FrameSource::FrameSource(const FrameSourceConfig& config) : config_(config) {
   egl_ = std::make_unique<EglContext>();
   world_ = std::make_unique<sim::World>(config_.world);
   renderer_ = std::make_unique<Renderer>(*world_);
-  const Intrinsics& main = renderer_->intrinsics();
-  ir_ = config_.sensor.Registered()
-            ? Intrinsics::FromFovy(config_.sensor.kinect_v1.registration.ir_fovy_deg, main.width, main.height)
-            : main;
+  const RegistrationConfig* reg = config_.sensor.Registration();
+  ir_ = reg ? Intrinsics::FromFovy(reg->ir_fovy_deg, reg->ir_width_px, reg->ir_height_px)
+            : renderer_->intrinsics();
+  if (reg)
+    CB_CHECK(ir_.width <= renderer_->intrinsics().width && ir_.height <= renderer_->intrinsics().height,
+             "sensor registration: the IR camera's " << ir_.width << " x " << ir_.height
+                 << " px image must fit within the colour camera's "
+                 << renderer_->intrinsics().width << " x " << renderer_->intrinsics().height);
   sensor_ = std::make_unique<DepthSensor>(config_.sensor, ir_);
 }
 
@@ -66,9 +70,10 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   const bool hair = sc.model != DepthModel::kIdeal && holes.enabled && holes.hair_probability > 0;
   // Registered: the main camera is the colour camera; the sensor model works in the IR camera,
   // color_offset_m along −x with its own focal length, and the projector baseline_m beyond it.
-  const bool registered = sc.Registered();
-  const SideView ir_view{registered ? -sc.kinect_v1.registration.color_offset_m : 0.0,
-                         ir_.fy / renderer_->intrinsics().fy};
+  const RegistrationConfig* reg = sc.Registration();
+  const bool registered = reg != nullptr;
+  const SideView ir_view{registered ? -reg->color_offset_m : 0.0, ir_.fy / renderer_->intrinsics().fy,
+                         ir_.width, ir_.height};
   if (registered) {
     renderer_->RenderSegmentation(*world_, &agent_index_);
     t.segmentation_ms = rt.segmentation_ms;
@@ -84,7 +89,8 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   }
   if (sc.NeedsProjectorDepth()) {
     renderer_->RenderShiftedDepth(
-        *world_, {ir_view.offset_x_m + sc.kinect_v1.baseline_m, ir_view.focal_scale}, &projector_depth_);
+        *world_, {ir_view.offset_x_m + sc.kinect_v1.baseline_m, ir_view.focal_scale, ir_.width, ir_.height},
+        &projector_depth_);
     t.projector_ms = rt.projector_ms;
   }
   sw.Lap();
@@ -99,7 +105,7 @@ void FrameSource::Next(SensorFrame* frame, sim::TruthFrame* truth, TruthImages* 
   if (registered) {
     sensor_->Apply(in, frame->index, &ir_measured_, &ir_reason_);
     RegisterDepth(ir_measured_, ir_reason_, ir_depth_, ir_, renderer_->intrinsics(),
-                  sc.kinect_v1.registration.color_offset_m, &frame->depth_m, &frame->invalid);
+                  reg->color_offset_m, &frame->depth_m, &frame->invalid);
   } else {
     sensor_->Apply(in, frame->index, &frame->depth_m, &frame->invalid);
   }

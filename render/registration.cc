@@ -9,17 +9,34 @@
 namespace crowdbench::render {
 namespace {
 
-// Where a point at planar depth z seen through IR pixel (u, v) lands in the colour image.
-struct ColorPixel {
-  int u, v;
+// The colour pixels an IR pixel covers: its footprint [u − ½, u + ½) × [v − ½, v + ½) at planar
+// depth z, projected into the colour camera, holds the centres of columns u0 … u1 − 1 and rows
+// v0 … v1 − 1 (none, one or several: the colour camera may see finer or coarser than the IR one).
+// Footprints overlap their neighbours by this much (IR px): each moves by its own parallax
+// f_c · offset / z, and neighbours a disparity step apart differ there by ≈ 0.04 px at any depth
+// (the v1 lattice, 1/8 px in disparity, times offset / baseline and f_c / f_ir), which would
+// otherwise open one-pixel gaps on smooth surfaces where a colour pixel's centre falls between.
+constexpr double kFootprintMargin_px = 0.1;
+
+struct Footprint {
+  int u0, u1, v0, v1;
 };
-inline bool Land(const Intrinsics& ir, const Intrinsics& color, double offset_x_m, int u, int v,
-                 double z, ColorPixel* out) {
-  const double x = (u - ir.cx) / ir.fx * z - offset_x_m, y = (v - ir.cy) / ir.fy * z;
-  const long uc = std::lround(color.fx * x / z + color.cx), vc = std::lround(color.fy * y / z + color.cy);
-  if (uc < 0 || vc < 0 || uc >= color.width || vc >= color.height) return false;
-  *out = {static_cast<int>(uc), static_cast<int>(vc)};
-  return true;
+inline Footprint Cover(const Intrinsics& ir, const Intrinsics& color, double offset_x_m, int u, int v,
+                       double z) {
+  auto col = [&](double uu) { return color.fx * ((uu - ir.cx) / ir.fx - offset_x_m / z) + color.cx; };
+  auto row = [&](double vv) { return color.fy * (vv - ir.cy) / ir.fy + color.cy; };
+  const double h = 0.5 + kFootprintMargin_px;
+  Footprint f{static_cast<int>(std::ceil(col(u - h))), static_cast<int>(std::ceil(col(u + h))),
+              static_cast<int>(std::ceil(row(v - h))), static_cast<int>(std::ceil(row(v + h)))};
+  f.u0 = std::max(f.u0, 0), f.v0 = std::max(f.v0, 0);
+  f.u1 = std::min(f.u1, color.width), f.v1 = std::min(f.v1, color.height);
+  return f;
+}
+
+template <typename Visit>
+inline void ForEachCovered(const Footprint& f, Visit visit) {
+  for (int vc = f.v0; vc < f.v1; ++vc)
+    for (int uc = f.u0; uc < f.u1; ++uc) visit(uc, vc);
 }
 
 }  // namespace
@@ -32,31 +49,31 @@ void RegisterDepth(const cv::Mat& depth_m, const cv::Mat& reason, const cv::Mat&
                depth_m.cols == ir.width && depth_m.rows == ir.height,
            "RegisterDepth: depth, reason and ideal depth must be of the IR camera's size");
   const float kFar = std::numeric_limits<float>::infinity();
+  const uint8_t kUnseen = static_cast<uint8_t>(InvalidReason::kRegistration);
   cv::Mat valid_z(color.height, color.width, CV_32F, cv::Scalar(kFar));
   cv::Mat invalid_z(color.height, color.width, CV_32F, cv::Scalar(kFar));
-  cv::Mat invalid_why(color.height, color.width, CV_8U,
-                      cv::Scalar(static_cast<uint8_t>(InvalidReason::kRegistration)));
+  cv::Mat invalid_why(color.height, color.width, CV_8U, cv::Scalar(kUnseen));
+  constexpr double kFarAway_m = 1e6;  // where nothing is hit: the offset does not move it
   for (int v = 0; v < depth_m.rows; ++v) {
     const float* z = depth_m.ptr<float>(v);
     const float* z0 = ideal_m.ptr<float>(v);
     const uint8_t* why = reason.ptr<uint8_t>(v);
     for (int u = 0; u < depth_m.cols; ++u) {
-      ColorPixel p;
       if (z[u] > 0) {
-        if (!Land(ir, color, offset_x_m, u, v, z[u], &p)) continue;
-        float& best = valid_z.at<float>(p.v, p.u);
-        if (z[u] < best) best = z[u];
-      } else if (z0[u] > 0 && Land(ir, color, offset_x_m, u, v, z0[u], &p)) {
-        float& best = invalid_z.at<float>(p.v, p.u);
-        if (z0[u] < best) best = z0[u], invalid_why.at<uint8_t>(p.v, p.u) = why[u];
-      } else if (!(z0[u] > 0)) {
-        // Nothing there: it reads as out of range wherever it lands; take it at the IR pixel's
-        // own direction far away (the offset does not move it).
-        const long uc = std::lround((u - ir.cx) / ir.fx * color.fx + color.cx);
-        const long vc = std::lround((v - ir.cy) / ir.fy * color.fy + color.cy);
-        if (uc < 0 || vc < 0 || uc >= color.width || vc >= color.height) continue;
-        if (invalid_why.at<uint8_t>(vc, uc) == static_cast<uint8_t>(InvalidReason::kRegistration))
-          invalid_why.at<uint8_t>(vc, uc) = why[u];
+        ForEachCovered(Cover(ir, color, offset_x_m, u, v, z[u]), [&](int uc, int vc) {
+          float& best = valid_z.at<float>(vc, uc);
+          best = std::min(best, z[u]);
+        });
+      } else if (z0[u] > 0) {
+        ForEachCovered(Cover(ir, color, offset_x_m, u, v, z0[u]), [&](int uc, int vc) {
+          float& best = invalid_z.at<float>(vc, uc);
+          if (z0[u] < best) best = z0[u], invalid_why.at<uint8_t>(vc, uc) = why[u];
+        });
+      } else {
+        // Nothing there reads as out of range wherever it lands, unless something nearer does.
+        ForEachCovered(Cover(ir, color, offset_x_m, u, v, kFarAway_m), [&](int uc, int vc) {
+          if (invalid_why.at<uint8_t>(vc, uc) == kUnseen) invalid_why.at<uint8_t>(vc, uc) = why[u];
+        });
       }
     }
   }

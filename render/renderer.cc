@@ -97,8 +97,22 @@ void Renderer::CullToFrustum(const sim::World& world, const std::vector<mjvGeom>
   scene_.ngeom = k;
 }
 
-void Renderer::LineariseDepth(cv::Mat* depth_m) const {
-  const int w = viewport_.width, h = viewport_.height;
+bool Renderer::Narrower(const SideView& view) const {
+  const double w = view.width_px > 0 ? view.width_px : viewport_.width;
+  const double h = view.height_px > 0 ? view.height_px : viewport_.height;
+  return w / view.focal_scale <= viewport_.width && h / view.focal_scale <= viewport_.height;
+}
+
+mjrRect Renderer::ViewRect(const SideView& view) const {
+  const int w = view.width_px > 0 ? view.width_px : viewport_.width;
+  const int h = view.height_px > 0 ? view.height_px : viewport_.height;
+  CB_CHECK(w <= viewport_.width && h <= viewport_.height,
+           "Renderer: a side view of " << w << " x " << h << " px exceeds the main image");
+  return {0, 0, w, h};
+}
+
+void Renderer::LineariseDepth(const mjrRect& rect, cv::Mat* depth_m) const {
+  const int w = rect.width, h = rect.height;
   depth_m->create(h, w, CV_32F);
   const float n = static_cast<float>(near_m_), f = static_cast<float>(far_m_);
   const float k = 1.0f - n / f;
@@ -122,8 +136,10 @@ void Renderer::PlaceSideView(const mjvGLCamera eye[2], const SideView& view) {
                             f[0] * u[1] - f[1] * u[0]};
     for (int i = 0; i < 3; ++i)
       cam.pos[i] = eye[e].pos[i] + static_cast<float>(view.offset_x_m) * right[i];
-    // A longer focal length is a narrower frustum at the same near plane.
-    const float shrink = static_cast<float>(1.0 / view.focal_scale);
+    // A longer focal length is a narrower frustum at the same near plane; MuJoCo sets its
+    // sides from the viewport's aspect (square pixels).
+    const double rows = view.height_px > 0 ? view.height_px : viewport_.height;
+    const float shrink = static_cast<float>(rows / viewport_.height / view.focal_scale);
     cam.frustum_center = eye[e].frustum_center * shrink;
     cam.frustum_bottom = eye[e].frustum_bottom * shrink;
     cam.frustum_top = eye[e].frustum_top * shrink;
@@ -134,24 +150,26 @@ void Renderer::RenderShiftedDepth(const sim::World& world, const SideView& view,
   Stopwatch sw;
   const int full_ngeom = scene_.ngeom;
   saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
-  // The main camera's frustum, moved: it holds a narrower one's (focal_scale ≥ 1) too.
-  CullToFrustum(world, all_geoms_, view.focal_scale >= 1.0 ? view.offset_x_m : 0.0);
-  if (view.focal_scale < 1.0) {  // a wider view: keep every geom
+  // The main camera's frustum, moved: it holds a narrower one's too.
+  const bool narrower = Narrower(view);
+  CullToFrustum(world, all_geoms_, narrower ? view.offset_x_m : 0.0);
+  if (!narrower) {  // a wider view: keep every geom
     std::copy(all_geoms_.begin(), all_geoms_.end(), scene_.geoms);
     scene_.ngeom = static_cast<int>(all_geoms_.size());
   }
   const mjvGLCamera eye[2] = {scene_.camera[0], scene_.camera[1]};
   PlaceSideView(eye, view);
+  const mjrRect rect = ViewRect(view);
   // Flat shading: only depth is read, and the segmentation mode skips lighting and textures.
   scene_.flags[mjRND_SEGMENT] = 1;
-  mjr_render(viewport_, &scene_, &context_);
-  mjr_readPixels(nullptr, depth_buffer_.data(), viewport_, &context_);
+  mjr_render(rect, &scene_, &context_);
+  mjr_readPixels(nullptr, depth_buffer_.data(), rect, &context_);
   scene_.flags[mjRND_SEGMENT] = 0;
   scene_.camera[0] = eye[0];
   scene_.camera[1] = eye[1];
   std::copy(saved_geoms_.begin(), saved_geoms_.end(), scene_.geoms);
   scene_.ngeom = full_ngeom;
-  LineariseDepth(depth_m);
+  LineariseDepth(rect, depth_m);
   timings_.projector_ms = sw.ElapsedMs();
 }
 
@@ -184,12 +202,12 @@ std::vector<int> Renderer::SegidToAgent(const sim::World& world) const {
   return table;
 }
 
-void Renderer::ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index,
+void Renderer::ReadSegmentation(const mjrRect& rect, const std::vector<int>& segid_agent, cv::Mat* agent_index,
                                 const std::vector<float>* segid_reflectance,
                                 cv::Mat* ir_reflectance, const std::vector<uint8_t>* segid_hair,
                                 cv::Mat* ir_hair) {
-  const int w = viewport_.width, h = viewport_.height;
-  mjr_readPixels(rgb_buffer_.data(), nullptr, viewport_, &context_);
+  const int w = rect.width, h = rect.height;
+  mjr_readPixels(rgb_buffer_.data(), nullptr, rect, &context_);
   agent_index->create(h, w, CV_32S);
   if (ir_reflectance) ir_reflectance->create(h, w, CV_32F);
   if (ir_hair) ir_hair->create(h, w, CV_8U);
@@ -238,12 +256,13 @@ void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
   const int full_ngeom = scene_.ngeom;
   saved_geoms_.assign(scene_.geoms, scene_.geoms + full_ngeom);
   // A side view culls against its own frustum (the main one's, moved: it holds a narrower one).
-  const bool side = view.offset_x_m != 0.0 || view.focal_scale != 1.0;
-  if (side && view.focal_scale >= 1.0) CullToFrustum(world, all_geoms_, view.offset_x_m);
+  const bool side = view.offset_x_m != 0.0 || view.focal_scale != 1.0 || view.width_px > 0 ||
+                    view.height_px > 0;
+  const bool narrower = Narrower(view);
+  if (side && narrower) CullToFrustum(world, all_geoms_, view.offset_x_m);
   std::vector<mjvGeom> side_culled;
-  if (side && view.focal_scale >= 1.0) side_culled.assign(scene_.geoms, scene_.geoms + scene_.ngeom);
-  const std::vector<mjvGeom>& candidates =
-      !side ? saved_geoms_ : view.focal_scale >= 1.0 ? side_culled : all_geoms_;
+  if (side && narrower) side_culled.assign(scene_.geoms, scene_.geoms + scene_.ngeom);
+  const std::vector<mjvGeom>& candidates = !side ? saved_geoms_ : narrower ? side_culled : all_geoms_;
   int k = 0;
   for (const mjvGeom& g : candidates) {
     if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && !world.GeomCanHideAgents(g.objid)) continue;
@@ -254,10 +273,11 @@ void Renderer::RenderSegmentation(const sim::World& world, cv::Mat* agent_index,
   scene_.flags[mjRND_IDCOLOR] = 1;
   const mjvGLCamera eye[2] = {scene_.camera[0], scene_.camera[1]};
   PlaceSideView(eye, view);
-  mjr_render(viewport_, &scene_, &context_);
+  const mjrRect rect = ViewRect(view);
+  mjr_render(rect, &scene_, &context_);
   scene_.camera[0] = eye[0];
   scene_.camera[1] = eye[1];
-  ReadSegmentation(segid_agent, agent_index, &segid_reflectance, ir_reflectance, &segid_hair,
+  ReadSegmentation(rect, segid_agent, agent_index, &segid_reflectance, ir_reflectance, &segid_hair,
                    ir_hair);
   scene_.flags[mjRND_SEGMENT] = 0;
   scene_.flags[mjRND_IDCOLOR] = 0;

@@ -32,12 +32,13 @@ struct RenderTimings {
 };
 
 /// A camera beside the main one: offset_x_m along the main camera's x axis, the same
-/// orientation, image size and principal point, and focal_scale × its focal length (a depth
-/// sensor's IR camera and projector beside its colour camera, or the projector beside the IR
-/// camera).
+/// orientation, focal_scale × its focal length, an image of width_px × height_px (0: the main
+/// camera's; at most it) with the principal point at its centre (a depth sensor's IR camera and
+/// projector beside its colour camera, or the projector beside the IR camera).
 struct SideView {
   double offset_x_m = 0.0;
   double focal_scale = 1.0;
+  int width_px = 0, height_px = 0;
 };
 
 class Renderer {
@@ -81,13 +82,18 @@ class Renderer {
   const RenderTimings& timings() const { return timings_; }
 
  private:
-  void ReadSegmentation(const std::vector<int>& segid_agent, cv::Mat* agent_index,
+  void ReadSegmentation(const mjrRect& rect, const std::vector<int>& segid_agent, cv::Mat* agent_index,
                         const std::vector<float>* segid_reflectance, cv::Mat* ir_reflectance,
                         const std::vector<uint8_t>* segid_hair, cv::Mat* ir_hair);
   /// Keeps in scene_ the geoms of `geoms` that can touch a pixel of a camera whose eye is
   /// offset_x_m along the camera's x axis.
   void CullToFrustum(const sim::World& world, const std::vector<mjvGeom>& geoms, double offset_x_m);
-  void LineariseDepth(cv::Mat* depth_m) const;
+  void LineariseDepth(cv::Mat* depth_m) const { LineariseDepth(viewport_, depth_m); }
+  void LineariseDepth(const mjrRect& rect, cv::Mat* depth_m) const;
+  /// Whether `view`'s field of view lies within the main camera's in both directions.
+  bool Narrower(const SideView& view) const;
+  /// The image rectangle of `view` (the main viewport's corner).
+  mjrRect ViewRect(const SideView& view) const;
   /// Moves scene_'s cameras to `view` (from `eye`, the main camera's).
   void PlaceSideView(const mjvGLCamera eye[2], const SideView& view);
   std::vector<int> SegidToAgent(const sim::World& world) const;

@@ -75,6 +75,30 @@ TEST(RegistrationTest, ParallaxOpensAGapRightOfANearSurface) {
   EXPECT_EQ(r.why.at<uint8_t>(240, box_right + 1), static_cast<uint8_t>(InvalidReason::kRegistration));
 }
 
+// The Kinect v2's 512 × 424 IR image (f = 365.5 px) registered into its 960 × 540 colour camera
+// (f = 540.7 px), 5.2 cm along +x: the colour camera sees 1.48 × finer, and each IR pixel covers
+// every colour pixel whose centre its footprint holds, so the wall leaves no hole inside the IR
+// camera's view; beside it the colour camera's wider view (84° against 70° across) has a border
+// on both sides, and the IR camera's taller view covers every row.
+TEST(RegistrationTest, AFinerColourCameraIsFilledWithoutHoles) {
+  const Intrinsics ir = Intrinsics::FromFovy(60.22, 512, 424);
+  const Intrinsics color = Intrinsics::FromFovy(2.0 * std::atan(270.0 / 540.7) * 180.0 / M_PI, 960, 540);
+  const cv::Mat wall(424, 512, CV_32F, cv::Scalar(2.0f)), reason(424, 512, CV_8U, cv::Scalar(0));
+  cv::Mat depth, why;
+  RegisterDepth(wall, reason, wall, ir, color, 0.052, &depth, &why);
+  int left = 0, right = 959;
+  while (depth.at<float>(270, left) == 0.0f) ++left;
+  while (depth.at<float>(270, right) == 0.0f) --right;
+  // The IR view's edges, x/z = ±256 / 365.5, seen from 5.2 cm to the right at 2 m.
+  const double x_lo = -256.0 / 365.5 * 2.0 - 0.052, x_hi = 256.0 / 365.5 * 2.0 - 0.052;
+  EXPECT_NEAR(left, color.fx * x_lo / 2.0 + color.cx, 1.0);
+  EXPECT_NEAR(right, color.fx * x_hi / 2.0 + color.cx, 1.0);
+  EXPECT_GT(left, 60);
+  const cv::Mat inside = depth.colRange(left, right + 1);
+  EXPECT_EQ(cv::countNonZero(inside == 0.0f), 0);
+  EXPECT_EQ(cv::countNonZero(inside != 2.0f), 0);
+}
+
 // An invalid IR pixel keeps its reason where it lands (by its ideal depth).
 TEST(RegistrationTest, InvalidPixelsKeepTheirReason) {
   cv::Mat ir(480, 640, CV_32F, cv::Scalar(2.0f)), reason(480, 640, CV_8U, cv::Scalar(0));
