@@ -17,11 +17,11 @@ sensor:
   pitch_deg: -6.0
   kinect_v1:
     registration: {enabled: true}
-agents:
-  - {id: 1, path_m: [[2.0, 1.15], [8.0, 1.15]], speed_mps: 1.0, height_m: 1.80}
-  - {id: 2, path_m: [[2.3, 0.55], [8.3, 0.55]], speed_mps: 1.0, height_m: 1.65}
-  - {id: 3, path_m: [[3.1, 0.0], [9.1, 0.0]], speed_mps: 1.0, height_m: 1.78}
-  - {id: 4, path_m: [[3.0, -0.45], [9.0, -0.45]], speed_mps: 1.0, height_m: 1.75}
-  - {id: 5, path_m: [[1.8, -1.0], [7.8, -1.0]], speed_mps: 1.0, height_m: 1.82}
+agents:  # placed where the real frame's five stand (their image columns and depths)
+  - {id: 1, path_m: [[2.2, 0.92], [8.2, 0.92]], speed_mps: 1.0, height_m: 1.80}
+  - {id: 2, path_m: [[2.7, 0.62], [8.7, 0.62]], speed_mps: 1.0, height_m: 1.65}
+  - {id: 3, path_m: [[3.2, -0.06], [9.2, -0.06]], speed_mps: 1.0, height_m: 1.78}
+  - {id: 4, path_m: [[3.1, -0.57], [9.1, -0.57]], speed_mps: 1.0, height_m: 1.75}
+  - {id: 5, path_m: [[2.0, -0.80], [8.0, -0.80]], speed_mps: 1.0, height_m: 1.82}
 perception:
   methods: [euclidean_clusters]

@@ -170,7 +170,7 @@ TEST(SensorFramePathTest, EverythingOffIsTheIdealRenderAndSeedsRepeat) {
 
 // Dark hair at 1.8-3.1 m is kept, as in PCL's five_people frame, where every head's top is valid
 // (at 1.68-1.76 m above the floor, dark hair included): in the scene made to resemble it
-// (registered, five people with the default dark brown hair), each person's highest measured
+// (registered; hair colours drawn from the seed, mostly dark), each person's highest measured
 // point lies within 4 cm of the top of their head. (With hair at its luminance, it was lost
 // beyond 1.4 m and the tops came out 16 cm low.)
 TEST(SensorFramePathTest, DarkHairIsKeptAtThreeMetresLikeTheRealFrame) {
