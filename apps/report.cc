@@ -312,6 +312,13 @@ std::string ReportJson(const RunResult& run) {
                  {"height_px", run.height_px},
                  {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy},
                  {"invalid_fraction", run.invalid_fraction}};
+  // The intrinsics above are the image's: the colour camera's when the depth is registered.
+  if (const render::RegistrationConfig* reg = s.sensor.Registration()) {
+    const auto ir = render::Intrinsics::FromFovy(reg->ir_fovy_deg, reg->ir_width_px, reg->ir_height_px);
+    j["sensor"]["registered"] = {{"color_offset_m", reg->color_offset_m},
+                                 {"ir_width_px", ir.width}, {"ir_height_px", ir.height},
+                                 {"ir_fx", ir.fx}, {"ir_fy", ir.fy}, {"ir_cx", ir.cx}, {"ir_cy", ir.cy}};
+  }
   j["scoring"] = {{"match_radius_m", s.scoring.match_radius_m},
                   {"require_valid_depth", s.scoring.require_valid_depth},
                   {"min_visibility", s.scoring.min_visibility},
@@ -574,9 +581,11 @@ std::string TimingsCsv(const RunResult& run) {
 std::string SummaryTable(const RunResult& run) {
   const Scenario& s = run.scenario;
   std::ostringstream o;
-  o << Format("CrowdBench: %s  (%s, %d frames at %g Hz, %dx%d %s, seed %llu)\n",
+  o << Format("CrowdBench: %s  (%s, %d frames at %g Hz, %dx%d %s%s, seed %llu)\n",
            s.name.c_str(), s.AgentsText().c_str(), run.frames, s.frame_rate_hz, run.width_px,
-           run.height_px, render::DepthModelName(s.sensor.model), static_cast<unsigned long long>(s.seed));
+           run.height_px, render::DepthModelName(s.sensor.model),
+           s.sensor.Registration() ? " registered into its colour camera" : "",
+           static_cast<unsigned long long>(s.seed));
   o << Format("%-20s %6s %6s %6s %6s %8s %9s %6s %9s %9s\n", "method", "TP", "FP", "FN", "ignored",
            "recall", "precision", "F1", "err_mean", "err_p95");
   for (const MethodRun& m : run.methods) {
