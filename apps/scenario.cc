@@ -294,9 +294,17 @@ void SerializeRobot(Archive& a, Scenario* sc, Read* r) {
   robot.Serialize(a);
   if (!a.Checking()) return;
   const scenes::HallConfig& hall = sc->world.hall;
-  std::vector<robot::Disc> pillars;
-  for (const scenes::Pillar& p : hall.pillars) pillars.push_back({p.center_m, p.radius_m});
-  if (const auto problem = robot::RouteProblem(robot, hall.min_m, hall.max_m, pillars)) {
+  robot::Obstructions obstructions;
+  for (const scenes::Pillar& p : hall.pillars) obstructions.pillars.push_back({p.center_m, p.radius_m});
+  std::vector<scenes::WallPiece> pieces = scenes::InnerWallPieces(hall);
+  for (const scenes::Obstacle& o : hall.obstacles) {
+    const std::vector<scenes::WallPiece> edges = scenes::EdgePieces(o);
+    pieces.insert(pieces.end(), edges.begin(), edges.end());
+    obstructions.solids.push_back(o.Outline());
+  }
+  for (const scenes::WallPiece& w : pieces)
+    if ((w.b_m - w.a_m).norm() > 0) obstructions.walls.push_back({w.a_m, w.b_m, 0.5 * w.thickness_m});
+  if (const auto problem = robot::RouteProblem(robot, hall.min_m, hall.max_m, obstructions)) {
     const auto& [index, message] = *problem;
     if (index < 0) a.Fail("position_m", message + (a.Given("position_m") ? "" : " (the default)"));
     a.Fail("route_m", "route_m[" + std::to_string(index) + "] " + message);

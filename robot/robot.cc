@@ -126,7 +126,8 @@ void RobotConfig::Serialize(config::Archive& a) {
 std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& c,
                                                         const Eigen::Vector2d& lo,
                                                         const Eigen::Vector2d& hi,
-                                                        const std::vector<Disc>& pillars) {
+                                                        const Obstructions& obstructions) {
+  const std::vector<Disc>& pillars = obstructions.pillars;
   const double r = c.footprint.BoundRadius_m();
   std::vector<Eigen::Vector2d> points{c.position_m};
   points.insert(points.end(), c.route_m.begin(), c.route_m.end());
@@ -137,6 +138,11 @@ std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& c,
           static_cast<int>(i) - 1, config::Xy(p) + ": the footprint (radius " + config::Num(r) +
                                        " m) leaves the hall " + config::Xy(lo) + " to " + config::Xy(hi));
     }
+    // (The start inside one puts the sensor there too, which the mount's check names.)
+    for (const std::vector<Eigen::Vector2d>& solid : obstructions.solids)
+      if (i > 0 && PointInPolygon(solid, p))
+        return std::pair<int, std::string>(
+            static_cast<int>(i) - 1, config::Xy(p) + " lies inside the obstacle at " + config::Xy(solid.front()));
   }
   std::vector<std::pair<size_t, size_t>> legs;
   for (size_t i = 0; i + 1 < points.size(); ++i) legs.emplace_back(i, i + 1);
@@ -152,6 +158,20 @@ std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& c,
                 " m from the pillar at " + config::Xy(pillar.center_m) + " (radius " +
                 config::Num(pillar.radius_m) + " m): the footprint (radius " + config::Num(r) +
                 " m) would hit it");
+      }
+    }
+    for (const WallSegment& w : obstructions.walls) {
+      const Eigen::Vector2d along = (w.b_m - w.a_m).normalized() * w.half_thickness_m;
+      const double d = SegmentSegmentDistance(points[i], points[j], w.a_m - along, w.b_m + along);
+      if (d < w.half_thickness_m + r) {
+        return std::pair<int, std::string>(
+            static_cast<int>(j) - 1,
+            "the leg " + config::Xy(points[i]) + " to " + config::Xy(points[j]) + " passes " +
+                (d < w.half_thickness_m ? std::string("through")
+                                        : config::Num(std::round((d - w.half_thickness_m) * 1000.0) / 1000.0) +
+                                              " m from") +
+                " the wall from " + config::Xy(w.a_m) + " to " + config::Xy(w.b_m) +
+                ": the footprint (radius " + config::Num(r) + " m) would hit it");
       }
     }
   }

@@ -36,6 +36,20 @@ struct Disc {
   double radius_m;
 };
 
+/// A straight piece of wall as built: the segment a–b thickened to half_thickness_m on each
+/// side, reaching that far past a and b.
+struct WallSegment {
+  Eigen::Vector2d a_m, b_m;
+  double half_thickness_m;
+};
+
+/// What a route must keep clear of besides the hall's own walls.
+struct Obstructions {
+  std::vector<Disc> pillars;
+  std::vector<WallSegment> walls;                    ///< inner walls and obstacles' edges
+  std::vector<std::vector<Eigen::Vector2d>> solids;  ///< obstacles' outlines (no point inside)
+};
+
 enum class Shape { kDisc, kBox };
 inline constexpr std::array<std::pair<std::string_view, Shape>, 2> kShapeNames{{
     {"disc", Shape::kDisc}, {"box", Shape::kBox}}};
@@ -165,12 +179,14 @@ class Odometry {
 };
 
 /// The route's first problem, as (index of route_m or -1 for the start, message): a point
-/// outside `inside_min_m`..`inside_max_m` shrunk by the footprint, or a leg that passes within
-/// the footprint's radius of a pillar disc.
+/// outside `inside_min_m`..`inside_max_m` shrunk by the footprint, a route point inside a solid, or a leg
+/// that passes within the footprint's radius of a pillar disc or a wall piece (the piece's box,
+/// taken as the capsule round its segment lengthened by its half thickness at each end, which
+/// holds the box).
 std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& config,
                                                         const Eigen::Vector2d& inside_min_m,
                                                         const Eigen::Vector2d& inside_max_m,
-                                                        const std::vector<Disc>& pillars);
+                                                        const Obstructions& obstructions);
 
 double WrapAngle_rad(double a);
 

@@ -731,6 +731,11 @@ TEST(ScenarioTest, RobotInputIsCheckedWithFileLineAndKey) {
                     "robot:\n  motion: route\n  route_m: [[8, 1]]\n"),
             "t.yaml:4:12: robot.route_m: route_m[0] the leg [0, 0] to [8, 1] passes 0.298 m from the "
             "pillar at [4, 0.8] (radius 0.3 m): the footprint (radius 0.25 m) would hit it");
+  // A route through a wall (from (6, -3) to (6, 3), 0.2 m thick).
+  EXPECT_TRUE(Contains(ErrorOf("scene:\n  walls: [{points_m: [[6, -3], [6, 3]]}]\n"
+                               "robot:\n  motion: route\n  route_m: [[8, 0]]\n"),
+                       "t.yaml:5:12: robot.route_m: route_m[0] the leg [0, 0] to [8, 0] passes "
+                       "through the wall from [6, -3] to [6, 3]: the footprint (radius 0.25 m) would hit it"));
   EXPECT_TRUE(Contains(ErrorOf("robot: {odometry: {translation_sd_m: -0.01}}\n"),
                        "t.yaml:1:38: robot.odometry.translation_sd_m: -0.01"));
   EXPECT_TRUE(Contains(ErrorOf("robot: {motion: route}\n"),

@@ -213,7 +213,7 @@ TEST(OdometryTest, ScaleErrorStretchesTheDistanceAndNoNoiseIsExact) {
 TEST(RouteProblemTest, NamesTheLegThatHitsAPillarAndThePointOutsideTheHall) {
   RobotConfig c = Straight(8.0);
   c.route_m = {{4.0, 3.0}, {8.0, 3.0}};
-  const std::vector<Disc> pillars{{{6.0, 3.2}, 0.3}};
+  const Obstructions pillars{{{{6.0, 3.2}, 0.3}}, {}, {}};
   const auto hit = RouteProblem(c, {-2, -8}, {18, 8}, pillars);
   ASSERT_TRUE(hit);
   EXPECT_EQ(hit->first, 1);  // the leg that ends on route_m[1]
@@ -222,7 +222,41 @@ TEST(RouteProblemTest, NamesTheLegThatHitsAPillarAndThePointOutsideTheHall) {
   ASSERT_TRUE(out);
   EXPECT_EQ(out->first, 0);
   c.route_m = {{4.0, 3.0}, {8.0, 3.5}};
-  EXPECT_FALSE(RouteProblem(c, {-2, -8}, {18, 8}, {{{6.0, 2.5}, 0.2}}));
+  EXPECT_FALSE(RouteProblem(c, {-2, -8}, {18, 8}, Obstructions{{{{6.0, 2.5}, 0.2}}, {}, {}}));
+}
+
+// A wall across x = 6 with a 1 m door between y = 1 and 2 (pieces 0.2 m thick, their boxes
+// reaching 0.1 m past each end: 0.8 m clear): a leg through the door's middle keeps 0.4 m from
+// either piece's box, more than the footprint's 0.25 m; a leg at y = 3 goes through the wall; a
+// leg at y = 1.3 passes 0.1 m from the lower piece's box, less than the footprint; a point inside
+// an obstacle is named.
+TEST(RouteProblemTest, NamesTheLegThatHitsAWallAndLetsOneThroughADoor) {
+  RobotConfig c = Straight(8.0);
+  ASSERT_NEAR(c.footprint.BoundRadius_m(), 0.25, 1e-12);
+  const Obstructions wall{{}, {{{6.0, -2.0}, {6.0, 1.0}, 0.1}, {{6.0, 2.0}, {6.0, 5.0}, 0.1}}, {}};
+  c.position_m = {4.0, 1.5};
+  c.route_m = {{8.0, 1.5}};
+  EXPECT_FALSE(RouteProblem(c, {-2, -8}, {18, 8}, wall));
+  c.route_m = {{8.0, 3.0}};
+  const auto through = RouteProblem(c, {-2, -8}, {18, 8}, wall);
+  ASSERT_TRUE(through);
+  EXPECT_EQ(through->first, 0);
+  EXPECT_NE(through->second.find("passes through the wall from [6, 2] to [6, 5]"), std::string::npos)
+      << through->second;
+  c.position_m = {4.0, 1.3};
+  c.route_m = {{8.0, 1.3}};
+  const auto close = RouteProblem(c, {-2, -8}, {18, 8}, wall);
+  ASSERT_TRUE(close);
+  EXPECT_NE(close->second.find("passes 0.1 m from the wall from [6, -2] to [6, 1]"), std::string::npos)
+      << close->second;
+  const Obstructions box{{}, {}, {{{10.0, -1.0}, {12.0, -1.0}, {12.0, 1.0}, {10.0, 1.0}}}};
+  c.position_m = {0.0, 0.0};
+  c.route_m = {{4.0, 0.0}, {11.0, 0.0}};
+  const auto inside = RouteProblem(c, {-2, -8}, {18, 8}, box);
+  ASSERT_TRUE(inside);
+  EXPECT_EQ(inside->first, 1);
+  EXPECT_NE(inside->second.find("[11, 0] lies inside the obstacle at [10, -1]"), std::string::npos)
+      << inside->second;
 }
 
 }  // namespace
