@@ -288,23 +288,29 @@ void SerializeSensor(Archive& a, Scenario* sc, Read* r) {
                         &r->sensor_seed, IntRange{0, 2147483647});
 }
 
+/// What must keep clear of the scene's pillars, inner walls (cut at their doors) and obstacles.
+robot::Obstructions Obstructions(const scenes::HallConfig& hall) {
+  robot::Obstructions o;
+  for (const scenes::Pillar& p : hall.pillars) o.pillars.push_back({p.center_m, p.radius_m});
+  auto add = [&](const std::vector<scenes::WallPiece>& pieces, bool obstacle) {
+    for (const scenes::WallPiece& w : pieces)
+      if ((w.b_m - w.a_m).norm() > 0) o.walls.push_back({w.a_m, w.b_m, 0.5 * w.thickness_m, obstacle});
+  };
+  add(scenes::InnerWallPieces(hall), false);
+  for (const scenes::Obstacle& obstacle : hall.obstacles) {
+    add(scenes::EdgePieces(obstacle), true);
+    o.solids.push_back(obstacle.Outline());
+  }
+  return o;
+}
+
 /// The robot, its route clear of the walls and pillars, and the sensor on it inside the hall.
 void SerializeRobot(Archive& a, Scenario* sc, Read* r) {
   robot::RobotConfig& robot = sc->world.robot;
   robot.Serialize(a);
   if (!a.Checking()) return;
   const scenes::HallConfig& hall = sc->world.hall;
-  robot::Obstructions obstructions;
-  for (const scenes::Pillar& p : hall.pillars) obstructions.pillars.push_back({p.center_m, p.radius_m});
-  std::vector<scenes::WallPiece> pieces = scenes::InnerWallPieces(hall);
-  for (const scenes::Obstacle& o : hall.obstacles) {
-    const std::vector<scenes::WallPiece> edges = scenes::EdgePieces(o);
-    pieces.insert(pieces.end(), edges.begin(), edges.end());
-    obstructions.solids.push_back(o.Outline());
-  }
-  for (const scenes::WallPiece& w : pieces)
-    if ((w.b_m - w.a_m).norm() > 0) obstructions.walls.push_back({w.a_m, w.b_m, 0.5 * w.thickness_m});
-  if (const auto problem = robot::RouteProblem(robot, hall.min_m, hall.max_m, obstructions)) {
+  if (const auto problem = robot::RouteProblem(robot, hall.min_m, hall.max_m, Obstructions(hall))) {
     const auto& [index, message] = *problem;
     if (index < 0) a.Fail("position_m", message + (a.Given("position_m") ? "" : " (the default)"));
     a.Fail("route_m", "route_m[" + std::to_string(index) + "] " + message);
@@ -461,6 +467,22 @@ void CheckRobotAgents(const Scenario& sc, const Read& r, const config::YamlDocum
     if (!found) {
       doc.FailAt("robot.agent", "no agent of the file has the id " + std::to_string(*robot.agent));
     }
+  }
+  // A scripted agent follows its path exactly, through any wall in its way. (Pillars are left
+  // to the scenario: the footprint's bound radius overstates a walker's reach past a pillar by a
+  // few centimetres, and the scenes pass close to them on purpose.)
+  robot::Obstructions scene = Obstructions(sc.world.hall);
+  scene.pillars.clear();
+  for (size_t i = 0; i < r.explicit_agents; ++i) {
+    const crowds::AgentSpec& a = sc.world.agents[i];
+    if (a.motion != crowds::Motion::kScripted) continue;
+    const double reach = crowds::FootprintBoundRadius(a.kind, a.height_m);
+    for (size_t k = 0; k + 1 < a.path_m.size(); ++k)
+      if (const auto problem = robot::LegProblem(scene, a.path_m[k], a.path_m[k + 1], reach))
+        doc.FailAt("agents[" + std::to_string(i) + "].path_m",
+                   *problem + " (a scripted agent follows its path exactly, its footprint " +
+                       Num(std::round(reach * 100.0) / 100.0) +
+                       " m round; route it clear or make it social_force)");
   }
   if (robot.motion != robot::Motion::kStatic) return;
   const robot::Robot parked(robot);

@@ -127,7 +127,6 @@ std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& c,
                                                         const Eigen::Vector2d& lo,
                                                         const Eigen::Vector2d& hi,
                                                         const Obstructions& obstructions) {
-  const std::vector<Disc>& pillars = obstructions.pillars;
   const double r = c.footprint.BoundRadius_m();
   std::vector<Eigen::Vector2d> points{c.position_m};
   points.insert(points.end(), c.route_m.begin(), c.route_m.end());
@@ -147,33 +146,33 @@ std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& c,
   std::vector<std::pair<size_t, size_t>> legs;
   for (size_t i = 0; i + 1 < points.size(); ++i) legs.emplace_back(i, i + 1);
   if (c.at_end == RouteEnd::kLoop && points.size() > 2) legs.emplace_back(points.size() - 1, 0);
-  for (const auto& [i, j] : legs) {
-    for (const Disc& pillar : pillars) {
-      const double d = SegmentPointDistance(points[i], points[j], pillar.center_m);
-      if (d < pillar.radius_m + r) {
-        return std::pair<int, std::string>(
-            static_cast<int>(j) - 1,
-            "the leg " + config::Xy(points[i]) + " to " + config::Xy(points[j]) + " passes " +
-                config::Num(std::round(d * 1000.0) / 1000.0) +
-                " m from the pillar at " + config::Xy(pillar.center_m) + " (radius " +
-                config::Num(pillar.radius_m) + " m): the footprint (radius " + config::Num(r) +
-                " m) would hit it");
-      }
-    }
-    for (const WallSegment& w : obstructions.walls) {
-      const Eigen::Vector2d along = (w.b_m - w.a_m).normalized() * w.half_thickness_m;
-      const double d = SegmentSegmentDistance(points[i], points[j], w.a_m - along, w.b_m + along);
-      if (d < w.half_thickness_m + r) {
-        return std::pair<int, std::string>(
-            static_cast<int>(j) - 1,
-            "the leg " + config::Xy(points[i]) + " to " + config::Xy(points[j]) + " passes " +
-                (d < w.half_thickness_m ? std::string("through")
-                                        : config::Num(std::round((d - w.half_thickness_m) * 1000.0) / 1000.0) +
-                                              " m from") +
-                " the wall from " + config::Xy(w.a_m) + " to " + config::Xy(w.b_m) +
-                ": the footprint (radius " + config::Num(r) + " m) would hit it");
-      }
-    }
+  for (const auto& [i, j] : legs)
+    if (auto problem = LegProblem(obstructions, points[i], points[j], r))
+      return std::pair<int, std::string>(static_cast<int>(j) - 1,
+                                         *problem + ": the footprint (radius " + config::Num(r) +
+                                             " m) would hit it");
+  return std::nullopt;
+}
+
+std::optional<std::string> LegProblem(const Obstructions& obstructions, const Eigen::Vector2d& from,
+                                      const Eigen::Vector2d& to, double radius_m) {
+  const std::string leg = "the leg " + config::Xy(from) + " to " + config::Xy(to) + " passes ";
+  for (const Disc& pillar : obstructions.pillars) {
+    const double d = SegmentPointDistance(from, to, pillar.center_m);
+    if (d < pillar.radius_m + radius_m)
+      return leg + config::Num(std::round(d * 1000.0) / 1000.0) + " m from the pillar at " +
+             config::Xy(pillar.center_m) + " (radius " + config::Num(pillar.radius_m) + " m)";
+  }
+  for (const WallSegment& w : obstructions.walls) {
+    const Eigen::Vector2d along = (w.b_m - w.a_m).normalized() * w.half_thickness_m;
+    const double d = SegmentSegmentDistance(from, to, w.a_m - along, w.b_m + along);
+    if (d < w.half_thickness_m + radius_m)
+      return leg +
+             (d < w.half_thickness_m
+                  ? std::string("through")
+                  : config::Num(std::round((d - w.half_thickness_m) * 1000.0) / 1000.0) + " m from") +
+             (w.obstacle_side ? " the obstacle's side from " : " the wall from ") + config::Xy(w.a_m) +
+             " to " + config::Xy(w.b_m);
   }
   return std::nullopt;
 }

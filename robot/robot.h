@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -41,6 +42,7 @@ struct Disc {
 struct WallSegment {
   Eigen::Vector2d a_m, b_m;
   double half_thickness_m;
+  bool obstacle_side = false;  ///< a side of an obstacle, not an inner wall (for messages)
 };
 
 /// What a route must keep clear of besides the hall's own walls.
@@ -187,6 +189,11 @@ std::optional<std::pair<int, std::string>> RouteProblem(const RobotConfig& confi
                                                         const Eigen::Vector2d& inside_min_m,
                                                         const Eigen::Vector2d& inside_max_m,
                                                         const Obstructions& obstructions);
+
+/// Whether a disc of radius_m moving from `from` to `to` comes nearer a pillar or wall piece than
+/// its radius (the pieces as in RouteProblem): "the leg … passes … the pillar / wall …", or none.
+std::optional<std::string> LegProblem(const Obstructions& obstructions, const Eigen::Vector2d& from,
+                                      const Eigen::Vector2d& to, double radius_m);
 
 double WrapAngle_rad(double a);
 

@@ -302,6 +302,20 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
 }
 
 // Walls, doors and obstacles the file gets wrong: one line each, at the key's place.
+// A scripted agent follows its path exactly: a leg through a wall or an obstacle is refused with
+// the leg and the piece; through a door (1.2 m, the footprint 0.23 m round) it is not.
+TEST(ScenarioTest, ScriptedPathsThroughWallsAreRefused) {
+  const std::string agent = "agents:\n  - {path_m: [[4, 0], [8, 0]]}\n";
+  EXPECT_TRUE(Contains(ErrorOf("scene:\n  walls: [{points_m: [[6, -3], [6, 3]]}]\n" + agent),
+                       "t.yaml:4:14: agents[0].path_m: the leg [4, 0] to [8, 0] passes through the "
+                       "wall from [6, -3] to [6, 3] (a scripted agent follows its path exactly"));
+  EXPECT_TRUE(Contains(ErrorOf("scene:\n  obstacles: [{min_m: [5, -1], max_m: [7, 1]}]\n" + agent),
+                       "passes through the obstacle's side"));
+  EXPECT_NO_THROW(ParseScenario(
+      "scene:\n  walls: [{points_m: [[6, -3], [6, 3]], doors: [{at_m: 3, width_m: 1.2}]}]\n" + agent,
+      kSource));
+}
+
 TEST(ScenarioTest, BadWallsDoorsAndObstaclesAreNamedWhereTheyStand) {
   const std::string hall = "(min_m [-2, -8], max_m [18, 8])";  // the default hall
   const std::string walls = "scene:\n  walls:\n    - points_m: ", obstacles = "scene:\n  obstacles:\n    - ";
