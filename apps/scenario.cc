@@ -286,6 +286,12 @@ void SerializeSensor(Archive& a, Scenario* sc, Read* r) {
   }
   config::VisitOptional(a, {"seed", "the noise's own seed, whatever the scenario seed", "the scenario's"},
                         &r->sensor_seed, IntRange{0, 2147483647});
+  // The IR camera renders into a corner of the colour camera's image (Renderer::SideView).
+  if (const render::RegistrationConfig* reg = sc->sensor.Registration())
+    a.Check(reg->ir_width_px <= cam.width_px && reg->ir_height_px <= cam.height_px, "width_px",
+            "with registration the colour camera (" + std::to_string(cam.width_px) + " x " +
+                std::to_string(cam.height_px) + " px) must be at least the IR camera's " +
+                std::to_string(reg->ir_width_px) + " x " + std::to_string(reg->ir_height_px));
 }
 
 /// What must keep clear of the scene's pillars, inner walls (cut at their doors) and obstacles.

@@ -304,6 +304,15 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
 // Walls, doors and obstacles the file gets wrong: one line each, at the key's place.
 // A scripted agent follows its path exactly: a leg through a wall or an obstacle is refused with
 // the leg and the piece; through a door (1.2 m, the footprint 0.23 m round) it is not.
+// Registered, the IR camera renders into the colour camera's image: a colour camera smaller than
+// the Kinect v2's 512 x 424 IR camera is refused when the file is read.
+TEST(ScenarioTest, RegisteredColourCameraMustHoldTheIrImage) {
+  EXPECT_TRUE(Contains(ErrorOf("sensor:\n  model: kinect_v2\n  width_px: 320\n  height_px: 240\n"
+                               "  kinect_v2:\n    registration: {enabled: true}\n"),
+                       "sensor.width_px: with registration the colour camera (320 x 240 px) must be at "
+                       "least the IR camera's 512 x 424"));
+}
+
 TEST(ScenarioTest, ScriptedPathsThroughWallsAreRefused) {
   const std::string agent = "agents:\n  - {path_m: [[4, 0], [8, 0]]}\n";
   EXPECT_TRUE(Contains(ErrorOf("scene:\n  walls: [{points_m: [[6, -3], [6, 3]]}]\n" + agent),

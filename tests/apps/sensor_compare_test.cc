@@ -64,13 +64,15 @@ TEST(SensorCompareTest, HolesByKind) {
   // 50 isolated one-pixel holes and one 3 x 3 hole (9 px: not isolated) inside the border.
   for (int k = 0; k < 50; ++k) z.at<float>(40 + 8 * k, 450 + (k % 5) * 30) = 0.0f;
   z(cv::Rect(500, 20, 3, 3)).setTo(0.0f);
+  // One pixel against the border, column 20: it joins the border's edge, not isolated.
+  z.at<float>(100, 20) = 0.0f;
   const HoleStats h = Holes(z);
   const double image = 640.0 * 480;
   EXPECT_NEAR(h.border_share, 20 * 480 / image, 1e-12);
   const double inside = 620.0 * 480, band = 12.0 * 480;
-  EXPECT_NEAR(h.inside_invalid_share, (band + 50 + 9) / inside, 1e-12);
-  EXPECT_NEAR(h.isolated_per_valid, 50.0 / (inside - band - 50 - 9), 1e-12);
-  EXPECT_NEAR(h.invalid_share, (20 * 480 + band + 59) / image, 1e-12);
+  EXPECT_NEAR(h.inside_invalid_share, (band + 50 + 9 + 1) / inside, 1e-12);
+  EXPECT_NEAR(h.isolated_per_valid, 50.0 / (inside - band - 50 - 9 - 1), 1e-12);
+  EXPECT_NEAR(h.invalid_share, (20 * 480 + band + 60) / image, 1e-12);
 }
 
 TEST(SensorCompareTest, RangeShares) {
