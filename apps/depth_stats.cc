@@ -217,20 +217,33 @@ EdgeStats Edges(const std::vector<cv::Mat>& frames_m, double focal_px, double ba
 }
 
 RangeStats Range(const std::vector<cv::Mat>& frames_m) {
-  std::vector<double> z;
+  // A histogram of 1 mm bins to 20 m (farther in the last): memory bounded whatever the frames.
+  constexpr double kBin_m = 1e-3;
+  constexpr int kBins = 20000;
+  std::vector<int64_t> count(kBins, 0);
+  int64_t valid = 0, beyond = 0;
   for (const cv::Mat& depth : frames_m)
     for (int r = 0; r < depth.rows; ++r) {
       const float* row = depth.ptr<float>(r);
-      for (int c = 0; c < depth.cols; ++c)
-        if (row[c] > 0) z.push_back(row[c]);
+      for (int c = 0; c < depth.cols; ++c) {
+        if (!(row[c] > 0)) continue;
+        ++valid, beyond += row[c] > 6.0f;
+        ++count[std::min(kBins - 1, static_cast<int>(row[c] / kBin_m))];
+      }
     }
   RangeStats out;
-  if (z.empty()) return out;
-  out.beyond_6m_share =
-      std::count_if(z.begin(), z.end(), [](double v) { return v > 6.0; }) / static_cast<double>(z.size());
-  out.median_m = Median(z);
-  std::nth_element(z.begin(), z.begin() + static_cast<long>(0.999 * (z.size() - 1)), z.end());
-  out.p999_m = z[static_cast<size_t>(0.999 * (z.size() - 1))];
+  if (valid == 0) return out;
+  out.beyond_6m_share = static_cast<double>(beyond) / valid;
+  // The bin holding the value of rank q (0-based) among the sorted valid depths, at its centre.
+  auto quantile = [&](double q) {
+    const int64_t rank = static_cast<int64_t>(q * (valid - 1));
+    int64_t seen = 0;
+    for (int b = 0; b < kBins; ++b)
+      if ((seen += count[b]) > rank) return (b + 0.5) * kBin_m;
+    return kBins * kBin_m;
+  };
+  out.median_m = quantile(0.5);
+  out.p999_m = quantile(0.999);
   return out;
 }
 

@@ -69,7 +69,7 @@ struct EdgeStats {
 EdgeStats Edges(const std::vector<cv::Mat>& frames_m, double focal_px, double baseline_m);
 
 /// How far the sensor reaches: the share of valid pixels beyond 6 m, the median and the 99.9th
-/// percentile of the valid depth.
+/// percentile of the valid depth (to the millimetre).
 struct RangeStats {
   double beyond_6m_share = 0;
   double median_m = 0;

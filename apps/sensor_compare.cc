@@ -225,6 +225,7 @@ SensorCompareResult RunSensorCompare(const SensorCompareOptions& o) {
   const Scenario scenario = o.scene ? LoadScenarioFile(*o.scene) : DefaultScenario();
   std::vector<cv::Mat> real;
   std::optional<double> real_focal = o.focal_px;
+  int64_t pixels = 0;
   for (const fs::path& p : o.real) {
     ThrowIfInterrupted();
     RecordedFrame f = ReadRecordedFrame(p);
@@ -232,6 +233,10 @@ SensorCompareResult RunSensorCompare(const SensorCompareOptions& o) {
              p.string() << ": " << f.depth_m.cols << " x " << f.depth_m.rows << ", the first frame "
                         << real.front().cols << " x " << real.front().rows);
     if (!real_focal) real_focal = f.focal_px;
+    pixels += static_cast<int64_t>(f.depth_m.total());
+    CB_CHECK(pixels <= kMaxRealPixels, p.string() << ": the frames so far hold " << pixels
+                                                  << " px, more than sensor-compare takes ("
+                                                  << kMaxRealPixels << ")");
     real.push_back(std::move(f.depth_m));
   }
   if (o.progress) o.progress(Format("rendering %d frames of %s...", o.frames, scenario.name.c_str()));

@@ -5,6 +5,7 @@
 // where the sensor model departs from their own sensor and calibrate it. Definitions:
 // docs/sensor.md, "Comparing with your own sensor".
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -18,6 +19,7 @@ namespace crowdbench::apps {
 inline constexpr std::uintmax_t kMaxFrameFileBytes = 256u << 20;
 inline constexpr int kMaxFrameSide_px = 4096;
 inline constexpr int kMaxRealFrames = 1000;
+inline constexpr int64_t kMaxRealPixels = int64_t{64} << 20;  ///< all frames together (≈ 210 VGA)
 
 /// One recorded depth frame: planar depth (CV_32F, metres, 0 = invalid).
 struct RecordedFrame {

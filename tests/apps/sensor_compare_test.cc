@@ -81,8 +81,8 @@ TEST(SensorCompareTest, RangeShares) {
   z.rowRange(90, 100).setTo(0.0f);  // invalid: not counted
   const RangeStats r = Range({z});
   EXPECT_NEAR(r.beyond_6m_share, 10.0 / 90.0, 1e-12);
-  EXPECT_EQ(r.median_m, 2.0);
-  EXPECT_EQ(r.p999_m, 8.0);
+  EXPECT_NEAR(r.median_m, 2.0, 1e-3);  // to the millimetre
+  EXPECT_NEAR(r.p999_m, 8.0, 1e-3);
 }
 
 // White noise of σ on a tilted plane: the 15 × 15 px residual is σ √(1 − 3/225) (a plane's three
