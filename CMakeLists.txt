@@ -20,9 +20,9 @@ option(CROWDBENCH_FUZZ "Add the scenario parser's libFuzzer target, clang only (
 find_package(mujoco REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video videoio objdetect)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video videoio objdetect ml)
 find_package(PCL REQUIRED COMPONENTS common filters segmentation sample_consensus kdtree search
-             surface io)
+             surface io features people)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -32,7 +32,7 @@ find_package(Torch REQUIRED)
 
 # Only the PCL modules the bench uses: PCL_LIBRARIES would drag VTK and Qt onto the link line.
 set(CROWDBENCH_PCL_LIBS pcl_common pcl_filters pcl_segmentation pcl_sample_consensus pcl_kdtree
-    pcl_search pcl_octree)
+    pcl_search pcl_octree pcl_features pcl_people)
 
 include(cmake/CrowdBench.cmake)
 
@@ -46,6 +46,8 @@ add_subdirectory(render)
 add_subdirectory(perception)                     # the seam: frame in, common output, Method
 add_subdirectory(perception/ground_plane)        # shared by the two point-cloud methods
 add_subdirectory(perception/euclidean_clusters)
+add_subdirectory(perception/head_detector)       # seed 002: slices, PCA head sections, VFH + SVM
+add_subdirectory(perception/pcl_people)          # seed 002's ref. [8]: PCL's own people detector
 add_subdirectory(perception/hog)
 add_subdirectory(perception/aid_net)            # seed 001: its learned detector (libtorch)
 add_subdirectory(perception/depth_proposals)    # seed 001's prior pipeline: depth-cluster proposals

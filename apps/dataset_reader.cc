@@ -129,6 +129,11 @@ std::vector<DatasetImage> ReadDatasetSplit(const fs::path& dir, const std::strin
       o.area_px = a.at("area").get<int>();
       o.valid_depth_px = a.at("valid_depth_px").get<int>();
       o.track_id = a.at("track_id").get<int>();
+      for (const auto& h : a.value("heads", nlohmann::json::array())) {
+        const auto& c = h.at("head_C");
+        o.heads.push_back({{c.at(0).get<double>(), c.at(1).get<double>(), c.at(2).get<double>()},
+                           h.at("in_image").get<bool>(), h.value("pose", std::string())});
+      }
       images[it->second].objects.push_back(o);
     }
     return images;

@@ -12,6 +12,13 @@
 
 namespace crowdbench::apps {
 
+/// A person's head of a labelled object (docs/export.md `heads[]`).
+struct DatasetHead {
+  Eigen::Vector3d head_C{0, 0, 0};  ///< Head centre, camera frame (m).
+  bool in_image = false;
+  std::string pose;  ///< The person's pose label (crowds::PoseLabel); empty in older exports.
+};
+
 struct DatasetObject {
   int category = 1;  ///< 1..5 in SeedClasses() order.
   sim::BoxPx box;    ///< Visible box, inclusive pixel corners.
@@ -20,6 +27,7 @@ struct DatasetObject {
   int area_px = 0;         ///< Visible pixels.
   int valid_depth_px = 0;
   int track_id = 0;
+  std::vector<DatasetHead> heads;  ///< One per person of the agent.
 };
 
 /// Whether a label is VOC "difficult" for seed 001's detectors (neither taught nor scored):

@@ -86,7 +86,8 @@ ordered_json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 ordered_json CocoAnnotation(int id, int image_id, const ObjectLabel& o) {
   ordered_json heads = ordered_json::array();
   for (const HeadLabel& h : o.heads)
-    heads.push_back({{"head_C", Vec(h.head_C)}, {"uv_px", {h.uv_px.x(), h.uv_px.y()}}, {"in_image", h.in_image}});
+    heads.push_back({{"head_C", Vec(h.head_C)}, {"uv_px", {h.uv_px.x(), h.uv_px.y()}}, {"in_image", h.in_image},
+                     {"pose", h.pose}});
   const sim::BoxPx& b = o.box;
   const sim::BoxPx& a = o.amodal_box;
   return {{"id", id},

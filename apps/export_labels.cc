@@ -115,6 +115,7 @@ SampleLabels LabelSample(const sim::TruthFrame& truth, const cv::Mat& agent_inde
     for (const sim::PersonTruth& p : a.people) {
       HeadLabel h;
       h.head_C = X_CW * p.head_W;
+      h.pose = p.pose;
       if (h.head_C.z() > 0) {
         h.uv_px = k.Project(h.head_C);
         h.in_image = h.uv_px.x() >= -0.5 && h.uv_px.y() >= -0.5 && h.uv_px.x() < k.width - 0.5 &&
@@ -142,7 +143,7 @@ ordered_json ToJson(const SampleLabels& s) {
     ordered_json heads = ordered_json::array();
     for (const HeadLabel& h : o.heads)
       heads.push_back({{"head_C", VecJson(h.head_C)}, {"uv_px", {h.uv_px.x(), h.uv_px.y()}},
-                       {"in_image", h.in_image}});
+                       {"in_image", h.in_image}, {"pose", h.pose}});
     objects.push_back({{"track_id", o.track_id}, {"group_id", o.group_id},
                        {"category", o.category}, {"kind", o.kind}, {"box", BoxJson(o.box)},
                        {"amodal_box", BoxJson(o.amodal_box)}, {"visible_px", o.visible_px},
@@ -189,7 +190,7 @@ SampleLabels SampleFromJson(const nlohmann::json& j) {
     for (const auto& jh : jo.at("heads"))
       o.heads.push_back({VecFromJson(jh.at("head_C")),
                          {jh.at("uv_px").at(0).get<double>(), jh.at("uv_px").at(1).get<double>()},
-                         jh.at("in_image").get<bool>()});
+                         jh.at("in_image").get<bool>(), jh.value("pose", std::string())});
     o.mask.height = jo.at("rle").at("size").at(0);
     o.mask.width = jo.at("rle").at("size").at(1);
     o.mask.counts = jo.at("rle").at("counts").get<std::vector<int>>();

@@ -34,6 +34,7 @@ struct HeadLabel {
   Eigen::Vector3d head_C{0, 0, 0};  ///< Head centre in the camera frame (m).
   Eigen::Vector2d uv_px{0, 0};      ///< Its pixel (valid when in_image).
   bool in_image = false;            ///< In front of the camera and inside the image.
+  std::string pose;                 ///< The person's pose label (sim::PersonTruth::pose).
 };
 
 /// One agent the camera sees (at least one visible pixel).

@@ -77,63 +77,121 @@ sim::WorldConfig GalleryWorld(AgentKind kind, double* advance_s) {
   return c;
 }
 
+sim::WorldConfig PoseGalleryWorld(crowds::Pose pose, double* advance_s) {
+  sim::WorldConfig c = GalleryWorld(AgentKind::kPerson, advance_s);
+  crowds::AgentSpec& a = c.agents[0];
+  a.pose = pose;
+  const Eigen::Vector2d target(kDistance_m, 0.0);
+  const Eigen::Vector2d dir(std::cos(kHeading_rad), std::sin(kHeading_rad));
+  if (pose == crowds::Pose::kRunning) {
+    a.speed_mps = 3.0;
+    const double walked = 1.25 * crowds::GaitCycleLength(a);
+    a.path_m = {target - walked * dir, target + 3.0 * dir};
+    *advance_s = walked / a.speed_mps;
+  }
+  const bool still = crowds::PoseStaysPut(pose) || pose == crowds::Pose::kTalking ||
+                     pose == crowds::Pose::kWaving || pose == crowds::Pose::kTouching;
+  if (still) {
+    a.path_m = {target};
+    a.speed_mps = 0.0;
+    a.facing_deg = kHeading_rad * 180.0 / M_PI;
+    *advance_s = 0.3;
+  }
+  if (pose == crowds::Pose::kSitting) {
+    // A 0.45 m stool, 0.5 m square, under the hips.
+    const Eigen::Vector2d seat = crowds::SeatPoint_W(a);
+    scenes::Obstacle bench;
+    bench.min_m = seat - Eigen::Vector2d(0.25, 0.25);
+    bench.max_m = seat + Eigen::Vector2d(0.25, 0.25);
+    bench.height_m = 0.45;
+    c.hall.obstacles.push_back(bench);
+    a.seat_height_m = bench.height_m;
+  }
+  return c;
+}
+
 namespace {
 
-/// Renders every kind and writes its pictures into `dir`; stops between kinds on SIGINT / SIGTERM.
-void RenderKindGallery(const fs::path& dir) {
+constexpr int kTileW = 300, kTileH = 400, kLabelH = 26;
+
+/// The agent (index 0) of `config` rendered after `advance_s`, cropped with a margin and scaled
+/// to a fixed-size tile.
+cv::Mat RenderTile(const sim::WorldConfig& config, double advance_s, const std::string& name) {
+  sim::World world(config);
+  world.Advance(advance_s);
+  render::Renderer renderer(world);
+  renderer.UpdateScene(world);
+  cv::Mat bgr, depth, index;
+  renderer.RenderColorDepth(&bgr, &depth);
+  renderer.RenderSegmentation(world, &index);
+  const cv::Rect box = cv::boundingRect(index == 0);
+  CB_CHECK(box.area() > 0, "gallery: the " << name << " is not in view");
+  const int margin = 14;
+  cv::Rect want(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin);
+  const double scale = std::min({1.0, static_cast<double>(kTileW) / want.width,
+                                 static_cast<double>(kTileH) / want.height});
+  const int w = std::min(bgr.cols, static_cast<int>(std::lround(kTileW / scale)));
+  const int h = std::min(bgr.rows, static_cast<int>(std::lround(kTileH / scale)));
+  const cv::Rect crop(std::clamp(box.x + box.width / 2 - w / 2, 0, bgr.cols - w),
+                      std::clamp(box.y + box.height / 2 - h / 2, 0, bgr.rows - h), w, h);
+  cv::Mat tile;
+  cv::resize(bgr(crop), tile, {kTileW, kTileH}, 0, 0, cv::INTER_AREA);
+  return tile;
+}
+
+cv::Mat Labelled(const cv::Mat& tile, const std::string& name) {
+  cv::Mat labelled(kTileH + kLabelH, kTileW, CV_8UC3, cv::Scalar(255, 255, 255));
+  tile.copyTo(labelled(cv::Rect(0, kLabelH, kTileW, kTileH)));
+  cv::putText(labelled, name, {8, 19}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(40, 40, 40), 1,
+              cv::LINE_AA);
+  return labelled;
+}
+
+/// Contact sheet of labelled tiles, 4 (kinds) or 6 (poses) to a row, at 3/4 size.
+void WriteSheet(const fs::path& file, const std::vector<cv::Mat>& tiles, int cols) {
+  const int rows = (static_cast<int>(tiles.size()) + cols - 1) / cols;
+  const int cell_h = kTileH + kLabelH;
+  cv::Mat sheet(rows * cell_h, cols * kTileW, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (size_t i = 0; i < tiles.size(); ++i)
+    tiles[i].copyTo(sheet(cv::Rect(static_cast<int>(i % cols) * kTileW,
+                                   static_cast<int>(i / cols) * cell_h, kTileW, cell_h)));
+  cv::Mat small;
+  cv::resize(sheet, small, {}, 0.75, 0.75, cv::INTER_AREA);
+  WritePng(file, small, 9);
+}
+
+/// Renders every kind and every pose and writes their pictures into `dir`; stops between tiles
+/// on SIGINT / SIGTERM.
+void RenderGallery(const fs::path& dir) {
   render::EglContext egl;
-  constexpr int kTileW = 300, kTileH = 400, kLabelH = 26;
-  std::vector<cv::Mat> tiles;
+  std::vector<cv::Mat> kinds, poses;
   for (int k = 0; k < crowds::kAgentKindCount; ++k) {
     ThrowIfInterrupted();
     const AgentKind kind = static_cast<AgentKind>(k);
-    double advance_s = 0;
-    sim::World world(GalleryWorld(kind, &advance_s));
-    world.Advance(advance_s);
-    render::Renderer renderer(world);
-    renderer.UpdateScene(world);
-    cv::Mat bgr, depth, index;
-    renderer.RenderColorDepth(&bgr, &depth);
-    renderer.RenderSegmentation(world, &index);
-    const cv::Rect box = cv::boundingRect(index == 0);
-    CB_CHECK(box.area() > 0, "gallery: the " << crowds::KindName(kind) << " is not in view");
-    // The agent with a margin, scaled to fit a fixed-size tile (cut from the frame around it).
-    const int margin = 14;
-    cv::Rect want(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin);
-    const double scale = std::min({1.0, static_cast<double>(kTileW) / want.width,
-                                   static_cast<double>(kTileH) / want.height});
-    const int w = std::min(bgr.cols, static_cast<int>(std::lround(kTileW / scale)));
-    const int h = std::min(bgr.rows, static_cast<int>(std::lround(kTileH / scale)));
-    const cv::Rect crop(std::clamp(box.x + box.width / 2 - w / 2, 0, bgr.cols - w),
-                        std::clamp(box.y + box.height / 2 - h / 2, 0, bgr.rows - h), w, h);
-    cv::Mat tile;
-    cv::resize(bgr(crop), tile, {kTileW, kTileH}, 0, 0, cv::INTER_AREA);
     const std::string name(crowds::KindName(kind));
+    double advance_s = 0;
+    const sim::WorldConfig world = GalleryWorld(kind, &advance_s);
+    const cv::Mat tile = RenderTile(world, advance_s, name);
     WritePng(dir / ("kind_" + name + ".png"), tile, 9);
-    cv::Mat labelled(kTileH + kLabelH, kTileW, CV_8UC3, cv::Scalar(255, 255, 255));
-    tile.copyTo(labelled(cv::Rect(0, kLabelH, kTileW, kTileH)));
-    cv::putText(labelled, name, {8, 19}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(40, 40, 40),
-                1, cv::LINE_AA);
-    tiles.push_back(labelled);
+    kinds.push_back(Labelled(tile, name));
   }
-  // Contact sheet: 4 × 2 tiles, the last one blank.
-  constexpr int kCols = 4;
-  const int rows = (static_cast<int>(tiles.size()) + kCols - 1) / kCols;
-  const int cell_h = kTileH + kLabelH;
-  cv::Mat sheet(rows * cell_h, kCols * kTileW, CV_8UC3, cv::Scalar(255, 255, 255));
-  for (size_t i = 0; i < tiles.size(); ++i)
-    tiles[i].copyTo(sheet(cv::Rect(static_cast<int>(i % kCols) * kTileW,
-                                   static_cast<int>(i / kCols) * cell_h, kTileW, cell_h)));
-  cv::Mat small;
-  cv::resize(sheet, small, {}, 0.75, 0.75, cv::INTER_AREA);
-  WritePng(dir / "kinds.png", small, 9);
+  WriteSheet(dir / "kinds.png", kinds, 4);
+  for (const auto& [name, pose] : crowds::kPoseNames) {
+    ThrowIfInterrupted();
+    double advance_s = 0;
+    const sim::WorldConfig world = PoseGalleryWorld(pose, &advance_s);
+    const cv::Mat tile = RenderTile(world, advance_s, std::string(name));
+    WritePng(dir / ("pose_" + std::string(name) + ".png"), tile, 9);
+    poses.push_back(Labelled(tile, std::string(name)));
+  }
+  WriteSheet(dir / "poses.png", poses, 6);
 }
 
 }  // namespace
 
 void WriteKindGallery(const fs::path& out_dir, bool force) {
   WriteStaged(out_dir, force, "gallery", [](const fs::path& dir) {
-    RenderKindGallery(dir);
+    RenderGallery(dir);
     ThrowIfInterrupted();
   });
 }

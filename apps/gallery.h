@@ -14,8 +14,12 @@ namespace crowdbench::apps {
 /// agent (id 1) 3 m ahead. Advance it by `*advance_s` (> 0) to put the agent mid-stride.
 sim::WorldConfig GalleryWorld(crowds::AgentKind kind, double* advance_s);
 
-/// Renders every kind and writes kind_<name>.png (the agent cropped from the colour image) and
-/// kinds.png (a contact sheet of all kinds, labelled) into out_dir, staged like a run's folder
+/// The same for a person in `pose` (docs/poses.md): walking or running poses mid-stride, the
+/// others standing at the spot facing the same way; a sitting person gets a 0.45 m stool.
+sim::WorldConfig PoseGalleryWorld(crowds::Pose pose, double* advance_s);
+
+/// Renders every kind and every pose and writes kind_<name>.png and pose_<name>.png (the agent
+/// cropped from the colour image), kinds.png and poses.png (contact sheets, labelled) into out_dir, staged like a run's folder
 /// (an earlier gallery there is replaced only with `force`).
 /// @throws Error when rendering or writing fails; Interrupted on SIGINT / SIGTERM.
 void WriteKindGallery(const std::filesystem::path& out_dir, bool force);

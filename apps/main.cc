@@ -12,7 +12,7 @@
 //   crowdbench export SCENARIO... --out DIR [--seeds A..B] [--frames-per-scenario N] [--every K]
 //                     [--jobs N] [--split train:val:test] [--formats coco,mobility_aids,kitti,pcd]
 //                     [--cameras sensor|depth|color,...] [--randomise] [--force]
-//   crowdbench train DATASET --out MODEL [--detector aid_net|proposal_net] [--modality depth|rgb] [--camera C]
+//   crowdbench train DATASET --out MODEL [--detector aid_net|proposal_net|head_vfh_svm] [--modality depth|rgb] [--camera C]
 //                    [--epochs N] [--batch N] [--learning-rate R] [--seed N] [--threads N] [--class-balance B]
 //                    [--input-width PX] [--crop PX] [--channels N] [--max-train-samples N] [--force]
 //   crowdbench evaluate MODEL DATASET --out DIR [--split test] [--camera C] [--threads N] [--force]
@@ -34,6 +34,7 @@
 #include "apps/gallery.h"
 #include "apps/evaluate.h"
 #include "apps/train.h"
+#include "apps/train_heads.h"
 #include "apps/report.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
@@ -171,7 +172,7 @@ CLI::App* AddValidate(CLI::App& app, std::string* path) {
 
 CLI::App* AddGallery(CLI::App& app, GalleryArgs* a) {
   CLI::App* gallery = app.add_subcommand(
-      "gallery", "Render one agent of each kind and write kind_<name>.png and kinds.png");
+      "gallery", "Render one agent of each kind and one person in each pose: kind_*.png, kinds.png, pose_*.png, poses.png");
   gallery->add_option("--out", a->out, "Output folder")->required();
   gallery->add_flag("--force", a->force, kForceHelp);
   return gallery;
@@ -246,15 +247,16 @@ CLI::App* AddExport(CLI::App& app, ExportArgs* a) {
 CLI::App* AddTrain(CLI::App& app, TrainArgs* a) {
   cb::apps::TrainCommand& c = a->c;
   CLI::App* t = app.add_subcommand(
-      "train", "Train one of seed 001's detectors on an exported dataset (resumable; report in MODEL.training/)");
+      "train", "Train a detector on an exported dataset: seed 001's (resumable) or seed 002's head SVM (report in MODEL.training/)");
   t->add_option("dataset", c.dataset, "Dataset folder of crowdbench export")->required();
   t->add_option("--out", c.out, "Model file to write")->required();
   t->add_flag("--force", c.force,
               "Replace an earlier crowdbench model, or start over an unfinished training of another command");
   t->add_option("--detector", c.detector,
                 "aid_net (the paper's own: box, class and depth from the image) or proposal_net (its prior "
-                "pipeline: depth-cluster proposals, each crop classified) (default aid_net)")
-      ->check(CLI::IsMember({"aid_net", "proposal_net"}));
+                "pipeline: depth-cluster proposals, each crop classified), seed 001's; head_vfh_svm: seed 002's "
+                "head classifier (VFH + RBF SVM, C and gamma cross-validated) (default aid_net)")
+      ->check(CLI::IsMember({"aid_net", "proposal_net", "head_vfh_svm"}));
   t->add_option("--modality", c.modality, "depth (the DepthJet image) or rgb (default depth)")
       ->check(CLI::IsMember({"depth", "rgb"}));
   t->add_option("--camera", c.camera, "Export camera: sensor, depth or color (default: the dataset's only camera)");
@@ -285,6 +287,14 @@ int Train(TrainArgs& a, const std::string& command, std::string* output) {
   a.c.progress = ::isatty(STDERR_FILENO);
   *output = a.c.out.string() + ".training";
   try {
+    if (a.c.detector == "head_vfh_svm") {
+      cb::apps::HeadTrainCommand h;
+      h.dataset = a.c.dataset, h.out = a.c.out, h.camera = a.c.camera, h.force = a.c.force;
+      h.max_train_samples = a.c.max_train_samples, h.max_val_samples = a.c.max_val_samples;
+      h.progress = a.c.progress, h.command = command;
+      std::cout << cb::apps::HeadTrainSummaryTable(cb::apps::RunHeadTraining(h));
+      return 0;
+    }
     const cb::apps::TrainSummary s = cb::apps::RunTraining(a.c);
     std::cout << cb::apps::TrainSummaryTable(s);
   } catch (const cb::Interrupted& e) {
@@ -375,7 +385,7 @@ int Schema(const SchemaArgs& a) {
 int Gallery(const GalleryArgs& a, std::string* output) {
   *output = a.out;
   cb::apps::WriteKindGallery(a.out, a.force);
-  std::printf("gallery: %s/ (kind_*.png, kinds.png)\n", a.out.c_str());
+  std::printf("gallery: %s/ (kind_*.png, kinds.png, pose_*.png, poses.png)\n", a.out.c_str());
   return 0;
 }
 

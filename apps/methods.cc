@@ -2,6 +2,7 @@
 
 #include "perception/crowd_flow/flow_method.h"
 #include "perception/euclidean_clusters/euclidean_clusters.h"
+#include "perception/head_detector/head_detector.h"
 #include "perception/hog/hog_people.h"
 #include "perception/mobility_aids/mobility_aids_method.h"
 
@@ -14,6 +15,7 @@ const perception::MethodRegistry& BuiltInMethods() {
     r.Add(perception::crowd_flow::Info());
     r.Add(perception::hog::Info());
     r.Add(perception::mobility_aids::Info());
+    r.Add(perception::head_detector::Info());
     return r;
   }();
   return registry;

@@ -469,6 +469,7 @@ std::string ReportJson(const RunResult& run) {
                        {"recall", u.recall}, {"precision", u.precision}, {"f1", u.f1},
                        {"stages", StagesJson(m)},
                        {"tracking", TrackingJson(m, s.scoring.tracking_radius_m, s.world.robot)},
+                       {"heads", m.heads ? scoring::HeadScoreJson(m.head_score, 50) : json(nullptr)},
                        {"position_error_m",
                         {{"mean", u.mean_error_m}, {"median", u.median_error_m},
                          {"rmse", u.rmse_m}, {"p95", u.p95_error_m}}}});
@@ -546,11 +547,11 @@ std::string BoxCells(const sim::BoxPx& b) {
 
 /// Person k's columns (empty cells when the agent has fewer people).
 std::string PersonCells(const sim::AgentTruth& a, size_t k) {
-  if (k >= a.people.size()) return ",,,,,,,,";
+  if (k >= a.people.size()) return ",,,,,,,,,";
   const sim::PersonTruth& p = a.people[k];
-  return Format("%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", p.head_W.x(), p.head_W.y(),
-                p.head_W.z(), p.head_top_W.z(), p.torso_W.x(), p.torso_W.y(), p.torso_W.z(),
-                p.feet_W.x(), p.feet_W.y());
+  return Format("%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", p.pose.c_str(), p.head_W.x(),
+                p.head_W.y(), p.head_W.z(), p.head_top_W.z(), p.torso_W.x(), p.torso_W.y(),
+                p.torso_W.z(), p.feet_W.x(), p.feet_W.y());
 }
 
 }  // namespace
@@ -561,7 +562,7 @@ std::string TruthCsv(const RunResult& run) {
        "match_x_m,match_y_m,centroid_x_m,centroid_y_m,centroid_z_m,centroid_depth_m,"
        "visible_centroid_x_m,visible_centroid_y_m,visible_centroid_z_m,";
   for (const char* p : {"p0", "p1"}) {
-    for (const char* c : {"head_x_m", "head_y_m", "head_z_m", "head_top_z_m", "torso_x_m", "torso_y_m",
+    for (const char* c : {"pose", "head_x_m", "head_y_m", "head_z_m", "head_top_z_m", "torso_x_m", "torso_y_m",
                           "torso_z_m", "feet_x_m", "feet_y_m"}) {
       o << p << "_" << c << ",";
     }
@@ -693,6 +694,22 @@ std::string SummaryTable(const RunResult& run) {
                   ratio(st.ClassAccuracy()).c_str(),
                   std::isnan(depth) ? "n/a" : Format("%.3fm", depth).c_str());
     }
+  }
+  // Seed 002's head scoring (scoring/head_score.h): the EER and AP, the recall per pose.
+  for (const MethodRun& m : run.methods) {
+    if (!m.heads) continue;
+    const scoring::HeadCurve& h = m.head_score.all;
+    o << Format("%-20s heads within %.2f m: %d heads, %d TP, %d FP; AP %s; ", m.name.c_str(),
+                m.head_score.match_radius_m, h.labels, h.true_positives, h.false_positives,
+                h.ap ? Format("%.3f", *h.ap).c_str() : "none");
+    o << (h.eer.point ? Format("EER %.1f%% at score %.3f", 100 * h.eer.point->rate, h.eer.point->score_threshold)
+                      : "no EER: " + h.eer.why_none)
+      << "\n";
+    std::string poses;
+    for (const scoring::HeadGroupScore& g : m.head_score.by_pose)
+      poses += Format(" %s %s (%d)", g.name.empty() ? "-" : g.name.c_str(),
+                      g.recall_at_eer ? Format("%.2f", *g.recall_at_eer).c_str() : "n/a", g.labels);
+    if (!poses.empty()) o << Format("%-20s recall at the EER per pose (heads):%s\n", "", poses.c_str());
   }
   for (const MethodRun& m : run.methods) {
     if (!m.tracked && !m.stages.empty())

@@ -15,6 +15,7 @@
 #include "apps/pictures.h"
 #include "apps/report.h"
 #include "apps/tracking_plot.h"
+#include "apps/head_plot.h"
 #include "common/error.h"
 #include "common/files.h"
 #include "common/interrupt.h"
@@ -63,6 +64,7 @@ Methods MakeMethods(const Scenario& scenario, RunResult* run) {
     MethodRun& method = run->methods.emplace_back();
     method.name = name;
     method.groups = info.capabilities.reports_groups;
+    method.heads = info.capabilities.head_estimates;
   }
   return methods;
 }
@@ -205,6 +207,16 @@ void PerceiveAndScore(Methods& methods, const render::SensorFrame& frame,
     if (method.groups)
       method.crowd_scores.push_back(
           scoring::ScoreCrowdFrame(truth, loop.images.agent_index, out, loop.crowd_scoring));
+    if (method.heads) {
+      // Heads in the odometry frame, as the detections are (distances do not change).
+      const auto labels = scoring::HeadLabelsOf(truth.index, truth.agents, frame.X_WC.translation(),
+                                                run->scenario.scoring);
+      method.head_labels.insert(method.head_labels.end(), labels.begin(), labels.end());
+      for (const auto* list : {&out.detections, &out.rejected}) {  // the curve runs over every score
+        const auto found = scoring::HeadDetectionsOf(truth.index, *list);
+        method.head_detections.insert(method.head_detections.end(), found.begin(), found.end());
+      }
+    }
     scoring_ms += sw.Lap();
     method.outputs.push_back(std::move(out));
   }
@@ -288,6 +300,7 @@ void Summarise(const InvalidTally& invalid, std::vector<crowds::GroupEvent> grou
       stage.any_class_summary = scoring::Summarise(stage.any_class);
       stage.same_class_summary = scoring::Summarise(stage.same_class);
     }
+    if (m.heads) m.head_score = scoring::ScoreHeads(m.head_detections, m.head_labels);
     if (m.tracked) {
       const double radius_m = run->scenario.scoring.tracking_radius_m;
       m.clear_mot = scoring::ClearMot(m.tracking_frames, radius_m);
@@ -319,9 +332,11 @@ void WriteResults(const RunResult& run, const fs::path& out) {
   WritePng(out / "topdown.png",
            DrawTopDownRun(run.scenario, run.truth, any ? &run.methods[0].outputs : nullptr,
                           any ? &run.methods[0].scores : nullptr));
-  for (const MethodRun& m : run.methods)
+  for (const MethodRun& m : run.methods) {
     if (HasTrackingPlot(m))
       WritePng(out / (m.name + "_tracking.png"), DrawTrackingPlot(m, run.scenario.scoring.tracking_radius_m));
+    if (m.heads) WritePng(out / (m.name + "_heads.png"), DrawHeadCurve(m.name, m.head_score));
+  }
   WriteFileAtomic(out / "report.json", ReportJson(run));
 }
 

@@ -12,6 +12,7 @@
 //   timings.csv     per frame: milliseconds per stage
 //   METHOD_tracking.png  for a method with stages or track ids: precision/recall per stage,
 //                   CLEAR-MOT by distance (apps/tracking_plot.h)
+//   METHOD_heads.png  for a head detector: precision/recall over its score, the EER marked
 //   scene.xml       the generated MuJoCo model;  scenario.yaml  the scenario as run
 //   .crowdbench     the marker: what wrote the folder and every entry it wrote (common/files.h)
 //   frames/NNNNNN_{rgb,depth,overlay}.png with save_frames (depth: 16-bit millimetres)
@@ -27,6 +28,7 @@
 #include "crowds/crowd.h"
 #include "perception/output.h"
 #include "scoring/crowd_score.h"
+#include "scoring/head_score.h"
 #include "scoring/score.h"
 #include "scoring/tracking.h"
 #include "sim/ground_truth.h"
@@ -74,6 +76,11 @@ struct MethodRun {
   bool tracked = false;
   scoring::ClearMotResult clear_mot;
   scoring::HotaResult hota;
+  /// Methods whose detections carry head centres: seed 002's head scoring over the run.
+  bool heads = false;
+  std::vector<scoring::HeadDetection> head_detections;  ///< All frames'.
+  std::vector<scoring::HeadLabel> head_labels;
+  scoring::HeadScore head_score;
 };
 
 /// Milliseconds per frame of each stage, in frame order.

@@ -14,6 +14,7 @@
 #include "common/files.h"
 #include "common/rng.h"
 #include "crowds/agent.h"
+#include "crowds/body.h"
 #include "crowds/crowd.h"
 #include "crowds/kinds.h"
 
@@ -549,6 +550,28 @@ void Randomise(Scenario* sc) {
   }
 }
 
+/// A sitting person sits on an obstacle of seat height under the hips; its height is the seat's.
+void SeatSittingAgents(Scenario* sc, const Read& r, const config::YamlDocument& doc) {
+  for (size_t i = 0; i < r.explicit_agents; ++i) {
+    crowds::AgentSpec& a = sc->world.agents[i];
+    if (a.pose != crowds::Pose::kSitting) continue;
+    const Eigen::Vector2d seat = crowds::SeatPoint_W(a);
+    std::optional<double> height;
+    for (const scenes::Obstacle& o : sc->world.hall.obstacles)
+      if (o.height_m >= crowds::kMinSeatHeight_m && o.height_m <= crowds::kMaxSeatHeight_m &&
+          PointInPolygon(o.Outline(), seat))
+        height = o.height_m;
+    if (!height) {
+      doc.FailAt("agents[" + std::to_string(i) + "].pose",
+                 "sitting needs something to sit on: no obstacle " + Num(crowds::kMinSeatHeight_m) +
+                     " to " + Num(crowds::kMaxSeatHeight_m) + " m high under the seat at " + Xy(seat) +
+                     ", " + Num(crowds::kSeatBehind_m) +
+                     " m behind the agent (add a box to obstacles: a bench or a chair)");
+    }
+    a.seat_height_m = *height;
+  }
+}
+
 /// Clothing (drawn from the seed and the id, then what the file fixes) and the spawned agents.
 void Finish(Scenario* sc, const Read& r, const config::YamlDocument& doc) {
   // sensor.seed, when given, fixes the noise whatever the scenario seed.
@@ -557,6 +580,7 @@ void Finish(Scenario* sc, const Read& r, const config::YamlDocument& doc) {
   const robot::OdometryNoise& odometry = sc->world.robot.odometry;
   sc->world.odometry_seed = odometry.seed ? *odometry.seed : StreamSeed(sc->seed, "odometry");
   CheckRobotAgents(*sc, r, doc);
+  SeatSittingAgents(sc, r, doc);
   if (sc->randomise.enabled) Randomise(sc);
   const uint64_t appearance_seed = StreamSeed(sc->seed, "appearance");
   for (size_t i = 0; i < r.explicit_agents; ++i) {

@@ -83,15 +83,7 @@ void CheckCommand(const TrainCommand& c) {
 // @return true when a checkpoint of the same plan is there to go on from.
 bool PrepareOutput(const TrainCommand& c, const fs::path& dir, const std::string& plan) {
   std::error_code ec;
-  CB_CHECK(!c.out.empty() && c.out.filename() != "" && c.out.filename() != "." && c.out.filename() != "..",
-           "--out " << c.out.string() << ": name a model file");
-  const fs::path parent = c.out.has_parent_path() ? c.out.parent_path() : fs::path(".");
-  CB_CHECK(fs::is_directory(parent, ec), "--out " << c.out.string() << ": no folder " << parent.string());
-  if (fs::exists(fs::symlink_status(c.out, ec))) {
-    CB_CHECK(fs::is_regular_file(fs::symlink_status(c.out, ec)) && an::IsModelFile(c.out),
-             c.out.string() << " exists and is not a crowdbench model: it is not replaced");
-    CB_CHECK(c.force, c.out.string() << " exists (a crowdbench model); --force replaces it");
-  }
+  CheckModelOut(c.out, c.force, [](const fs::path& p) { return an::IsModelFile(p); }, "crowdbench model");
   if (!fs::exists(fs::symlink_status(dir, ec))) {
     fs::create_directory(dir, ec);
     CB_CHECK(!ec, "cannot create " << dir.string() << ": " << ec.message());
@@ -545,6 +537,19 @@ std::unique_ptr<Learner> MakeLearner(const std::vector<DatasetImage>& train, std
 }
 
 }  // namespace
+
+void CheckModelOut(const fs::path& out, bool force, const std::function<bool(const fs::path&)>& is_model,
+                   const std::string& kind) {
+  std::error_code ec;
+  CB_CHECK(!out.empty() && out.filename() != "" && out.filename() != "." && out.filename() != "..",
+           "--out " << out.string() << ": name a model file");
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  CB_CHECK(fs::is_directory(parent, ec), "--out " << out.string() << ": no folder " << parent.string());
+  if (!fs::exists(fs::symlink_status(out, ec))) return;
+  CB_CHECK(fs::is_regular_file(fs::symlink_status(out, ec)) && is_model(out),
+           out.string() << " exists and is not a " << kind << ": it is not replaced");
+  CB_CHECK(force, out.string() << " exists (a " << kind << "); --force replaces it");
+}
 
 TrainSummary RunTraining(const TrainCommand& command) {
   TrainCommand c = command;

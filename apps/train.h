@@ -8,6 +8,7 @@
 // with the same weights as a run that was never stopped. docs/mobility_aids.md.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,12 @@ struct TrainSummary {
 /// @throws Error (one line) for bad input: not a dataset, no classes, an empty split, a model
 /// path that holds something else; Interrupted (the checkpoint kept for the next run).
 TrainSummary RunTraining(const TrainCommand& c);
+
+/// A training's --out: a file name in a folder that exists. A file already there is replaced
+/// only when `is_model` says it is a `kind` ("crowdbench model"), and only with `force`.
+/// @throws Error (one line).
+void CheckModelOut(const std::filesystem::path& out, bool force,
+                   const std::function<bool(const std::filesystem::path&)>& is_model, const std::string& kind);
 
 std::string TrainSummaryTable(const TrainSummary& s);
 

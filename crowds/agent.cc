@@ -87,6 +87,30 @@ void AgentSpec::Serialize(config::Archive& a) {
   a.Check(!(a.Given("second_height_m") && kind != AgentKind::kPushWheelchair), "second_height_m",
           "applies to kind push_wheelchair only (the seated person)");
   config::VisitStruct(a, {"appearance", "colours fixed by the scenario"}, &appearance_given);
+  config::VisitEnum<Pose>(a, {"pose", "what the person does with their body (docs/poses.md)"}, &pose,
+                          kPoseNames);
+  const bool walker_kind = kind == AgentKind::kPerson || kind == AgentKind::kChild || kind == AgentKind::kStanding;
+  a.Check(pose == Pose::kUpright || walker_kind, "pose",
+          std::string(PoseName(pose)) + " applies to kinds person, child and standing, not " +
+              std::string(KindName(kind)));
+  a.Check(!(PoseStaysPut(pose) && path_m.size() > 1), "pose",
+          std::string(PoseName(pose)) + " keeps the person in place: give path_m one point");
+  a.Check(!(PoseStaysPut(pose) && motion != Motion::kScripted), "pose",
+          std::string(PoseName(pose)) + " needs motion: scripted (the person stays put)");
+  a.Visit({"facing_deg", "one-point path: the direction faced, from +x towards +y"}, &facing_deg,
+          config::Closed(-360, 360));
+  a.Check(!(a.Given("facing_deg") && path_m.size() > 1), "facing_deg",
+          "applies to a one-point path only (a walker faces along its path)");
+}
+
+std::string_view PoseName(Pose pose) {
+  const int k = static_cast<int>(pose);
+  return k >= 0 && k < kPoseCount ? kPoseNames[k].first : "unknown";
+}
+
+bool PoseStaysPut(Pose pose) {
+  return pose == Pose::kBending || pose == Pose::kLeaning || pose == Pose::kSitting ||
+         pose == Pose::kCrouching;
 }
 
 std::string_view PathEndName(PathEnd end) {

@@ -83,6 +83,39 @@ std::string_view MotionName(Motion motion);
 inline constexpr std::array<std::pair<std::string_view, Motion>, 2> kMotionNames{{
     {"scripted", Motion::kScripted}, {"social_force", Motion::kSocialForce}}};
 
+/// What a person does with their body (docs/poses.md). kUpright is the gait of the kind: standing
+/// still or walking. The others apply to the person, child and standing kinds; bending, leaning,
+/// sitting and crouching to someone who stays put (a one-point path).
+enum class Pose {
+  kUpright,      ///< Standing or walking, as the motion gives.
+  kRunning,      ///< Running gait: longer strides, forward lean, bent-arm swing.
+  kBending,      ///< Bent forward at the hips to pick something up.
+  kLeaning,      ///< Leaning back against a wall or a pillar behind.
+  kSitting,      ///< Seated on a bench or chair (an obstacle of seat height under it).
+  kCrouching,    ///< Squatting, heels under the hips.
+  kHandsUp,      ///< Both arms raised above the head.
+  kWaving,       ///< The right arm raised sideways, waving.
+  kCarryingBox,  ///< A box held in front with both arms.
+  kCarryingBag,  ///< A bag in the right hand.
+  kTalking,      ///< Standing and gesturing (a group facing each other: facing_deg).
+  kTouching,     ///< The right hand on the shoulder of whoever stands beside.
+};
+inline constexpr int kPoseCount = 12;
+inline constexpr std::array<std::pair<std::string_view, Pose>, kPoseCount> kPoseNames{{
+    {"upright", Pose::kUpright},         {"running", Pose::kRunning},
+    {"bending", Pose::kBending},         {"leaning", Pose::kLeaning},
+    {"sitting", Pose::kSitting},         {"crouching", Pose::kCrouching},
+    {"hands_up", Pose::kHandsUp},        {"waving", Pose::kWaving},
+    {"carrying_box", Pose::kCarryingBox}, {"carrying_bag", Pose::kCarryingBag},
+    {"talking", Pose::kTalking},         {"touching", Pose::kTouching},
+}};
+std::string_view PoseName(Pose pose);
+/// Whether the pose keeps its person in place (a one-point path).
+bool PoseStaysPut(Pose pose);
+/// Seat heights a sitting person accepts (m): chair and bench seats (BS EN 1729 sizes 4–7,
+/// 0.35–0.51 m; bar-stool height excluded).
+inline constexpr double kMinSeatHeight_m = 0.30, kMaxSeatHeight_m = 0.60;
+
 /// Agent ids (and spawner.first_id) lie in [0, kMaxAgentId].
 inline constexpr int kMaxAgentId = 1000000000;
 /// Consecutive path points closer than this (m) repeat each other.
@@ -105,6 +138,11 @@ struct AgentSpec {
   Appearance second_appearance;  ///< push_wheelchair: the seated person.
   /// What the scenario fixed of `appearance`; the rest is drawn from the seed.
   AppearanceOverride appearance_given;
+  Pose pose = Pose::kUpright;
+  /// One-point path: the direction it faces (deg from +x towards +y); a walker faces its way.
+  double facing_deg = 0.0;
+  /// Sitting: top of the seat (m). The scenario sets it from the obstacle under the seat.
+  double seat_height_m = 0.45;
 
   /// The keys of one entry of a scenario's `agents` (its id defaults to the list position + 1,
   /// set by the caller; its height to the kind's mean stature).

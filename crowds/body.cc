@@ -222,6 +222,97 @@ std::string WalkerMjcf(const std::string& n, const std::string& who, const Plan&
   return x;
 }
 
+// ---- Posed people (AgentSpec::pose; docs/poses.md) -----------------------------------------
+// A person in a pose other than upright gets an articulated body: the whole body tilts about the
+// feet (leaning), the pelvis slides forward/back and down (sitting, crouching), each leg bends at
+// hip and knee, the torso (with head and arms) bends at the hips, each arm swings and lifts
+// sideways. Joints in qpos order:
+enum PosedJoint {
+  kTilt, kShiftX, kDrop, kHipL, kKneeL, kHipR, kKneeR, kWaist, kShoulderL, kAbductL, kShoulderR,
+  kAbductR, kPosedJointCount
+};
+constexpr const char* kPosedJointNames[kPosedJointCount] = {
+    "tilt", "shift", "drop", "hip_l", "knee_l", "hip_r", "knee_r", "waist", "shoulder_l",
+    "abduct_l", "shoulder_r", "abduct_r"};
+
+// MuJoCo wants mass on a body with joints; the tilt and pelvis bodies carry no geom of their
+// own (kinematic: the mass plays no part).
+constexpr const char* kJointOnly = "<inertial pos=\"0 0 0\" mass=\"1\" diaginertia=\"0.01 0.01 0.01\"/>";
+
+// Knee height ≈ 0.285 H (Tilley): the thigh runs from the hip to it, the shin on to the floor.
+double ThighLength(const Plan& p) { return p.hip_z - 0.285 * p.height; }
+double ShinLength(const Plan& p) { return 0.285 * p.height + 0.01 * p.height; }
+
+std::string JointXml(const std::string& n, PosedJoint j, const char* type, const char* axis) {
+  return Format("<joint name=\"%s_%s\" type=\"%s\" axis=\"%s\"/>", n.c_str(), kPosedJointNames[j],
+                type, axis);
+}
+
+// The carried things, in the torso's frame (origin at the hips).
+std::string CarriedMjcf(const std::string& n, const Plan& p, Pose pose) {
+  if (pose != Pose::kCarryingBox) return "";
+  // A 0.40 × 0.40 × 0.30 m carton held against the belly between the hands.
+  const double shoulder = p.shoulder_z - p.hip_z;
+  return Geom(n, "box", Box({0.30 * p.height / kReferenceHeight_m, 0, shoulder - 0.40 * p.height / kReferenceHeight_m},
+                            {0.15, 0.20, 0.15}),
+              "rgba=\"0.62 0.47 0.30 1\"");
+}
+
+std::string PosedArmMjcf(const std::string& n, const Plan& p, int side, Pose pose,
+                         const std::string& shirt) {
+  const char* lr = side > 0 ? "l" : "r";
+  const Vector3d shoulder(0, side * p.shoulder_y, p.shoulder_z - p.hip_z);
+  std::string extra;
+  if (pose == Pose::kCarryingBag && side < 0)  // a shopping bag hanging from the right hand
+    extra = Geom(n, "bag", Box({0, -0.01, -p.arm_len - 0.13}, {0.16, 0.05, 0.15}),
+                 "rgba=\"0.70 0.12 0.10 1\"");
+  return Format("  <body name=\"%s_arm_%s\" pos=\"%s\">%s%s\n  %s%s  </body>\n", n.c_str(), lr,
+                V(shoulder).c_str(),
+                JointXml(n, side > 0 ? kShoulderL : kShoulderR, "hinge", "0 1 0").c_str(),
+                JointXml(n, side > 0 ? kAbductL : kAbductR, "hinge", "1 0 0").c_str(),
+                Geom(n, std::string("arm_") + lr,
+                     Cloth(Vector3d::Zero(), {0, 0, -p.arm_len}, p.arm_r, p.arm_r), shirt)
+                    .c_str(),
+                extra.c_str());
+}
+
+std::string PosedMjcf(const std::string& n, const Plan& p, const Appearance& look, Pose pose) {
+  const std::string shirt = Cloth(look.shirt_rgb, look.pattern);
+  const std::string trousers = Cloth(look.trousers_rgb, look.pattern);
+  const double thigh = ThighLength(p), shin = ShinLength(p);
+  std::string legs;
+  for (int side : {1, -1}) {
+    const char* lr = side > 0 ? "l" : "r";
+    legs += Format(
+        "  <body name=\"%s_leg_%s\" pos=\"0 %.4f 0\">%s\n  %s"
+        "  <body name=\"%s_shin_%s\" pos=\"0 0 %.4f\">%s\n  %s  </body>\n  </body>\n",
+        n.c_str(), lr, side * p.leg_dy, JointXml(n, side > 0 ? kHipL : kHipR, "hinge", "0 1 0").c_str(),
+        Geom(n, std::string("thigh_") + lr, Cloth({0, 0, 0.02}, {0, 0, -thigh - 0.03}, p.leg_r, p.leg_r),
+             trousers)
+            .c_str(),
+        n.c_str(), lr, -thigh, JointXml(n, side > 0 ? kKneeL : kKneeR, "hinge", "0 1 0").c_str(),
+        Geom(n, std::string("shin_") + lr, Cloth({0, 0, 0.03}, {0, 0, -shin}, 0.9 * p.leg_r, 0.9 * p.leg_r),
+             trousers)
+            .c_str());
+  }
+  std::string torso = Geom(n, "torso",
+                           Cloth({0, 0, p.torso_z - p.torso_hz - p.hip_z},
+                                 {0, 0, p.torso_z + p.torso_hz - p.hip_z}, p.torso_hy, p.torso_hx),
+                           shirt);
+  torso += HeadMjcf(n, "", {0, 0, p.head_z - p.hip_z}, p.head_r, look);
+  for (int side : {1, -1}) torso += PosedArmMjcf(n, p, side, pose, shirt);
+  torso += CarriedMjcf(n, p, pose);
+  return Format(
+      "  <body name=\"%s_tilt\">%s%s\n  <body name=\"%s_pelvis\" pos=\"0 0 %.4f\">%s%s%s\n%s"
+      "  <body name=\"%s_torso\">%s\n%s  </body>\n  </body>\n  </body>\n",
+      n.c_str(), kJointOnly, JointXml(n, kTilt, "hinge", "0 1 0").c_str(), n.c_str(), p.hip_z, kJointOnly,
+      JointXml(n, kShiftX, "slide", "1 0 0").c_str(), JointXml(n, kDrop, "slide", "0 0 1").c_str(),
+      legs.c_str(), n.c_str(), JointXml(n, kWaist, "hinge", "0 1 0").c_str(), torso.c_str());
+}
+
+bool HasPosedBody(const AgentSpec& spec) { return spec.pose != Pose::kUpright; }
+
+
 // Popliteal height (floor to the underside of the knee, seated) ≈ 0.25 H (Tilley); the
 // wheelchair's footrest is set to it, as it is for a real user.
 double FootrestZ(double height_m) { return std::clamp(kSeatTop_m - 0.245 * height_m + 0.03, 0.05, 0.20); }
@@ -381,6 +472,116 @@ void WalkingAngles(double speed_mps, double phase_rad, double* angles_out) {
   angles_out[3] = arm;   // shoulder_r
 }
 
+Plan PlanOf(const AgentSpec& spec);
+
+// Feet on the floor: the pelvis's slide down (≤ 0) and back (x) that put the lower foot of legs
+// bent at (hip, knee) where the straight legs put it, under the hips. Leg vectors: a hinge angle
+// θ about y turns the hanging direction (0, 0, −1) into (−sin θ, 0, −cos θ).
+struct FeetOffset {
+  double drop_m = 0, shift_m = 0;
+};
+FeetOffset FeetOnTheFloor(const Plan& p, double hip_rad, double knee_rad) {
+  const double thigh = ThighLength(p), shin = ShinLength(p);
+  const double foot_x = -thigh * std::sin(hip_rad) - shin * std::sin(hip_rad + knee_rad);
+  const double foot_z = -thigh * std::cos(hip_rad) - shin * std::cos(hip_rad + knee_rad);
+  return {-(thigh + shin) - foot_z, -foot_x};
+}
+
+// The pose's joint angles (PosedJoint order). Static poses hold still; waving and talking move
+// the arm with time; the others walk their legs when the person moves.
+void PosedAngles(const AgentSpec& spec, const AgentState& state, double time_s, double* q) {
+  const Plan p = PlanOf(spec);
+  std::fill(q, q + kPosedJointCount, 0.0);
+  const double v = state.speed_mps, phase = state.gait_phase_rad;
+  const double legs = 0.45 * Amplitude(v, 1.3) * std::sin(phase);
+  q[kHipL] = legs, q[kHipR] = -legs;
+  const double arms = 0.22 * Amplitude(v, 1.3) * std::sin(phase);
+  q[kShoulderL] = -arms, q[kShoulderR] = arms;
+  // A per-person phase, so that a group does not gesture in step.
+  const double own = 0.7 * (spec.id % 9);
+  auto bend_legs = [&](double hip, double knee) {
+    q[kHipL] = q[kHipR] = hip;
+    q[kKneeL] = q[kKneeR] = knee;
+    const FeetOffset f = FeetOnTheFloor(p, hip, knee);
+    q[kDrop] = f.drop_m, q[kShiftX] = f.shift_m;
+  };
+  switch (spec.pose) {
+    case Pose::kUpright:
+      return;
+    case Pose::kRunning: {
+      // Running: hip range ≈ ±0.7 rad, the swinging knee flexed up to ≈ 1.6 rad, trunk
+      // forward ≈ 0.15 rad, arms bent and swinging ±0.5 rad (Novacheck 1998, Gait & Posture 7).
+      const double a = std::min(1.0, v / 3.0);
+      q[kHipL] = 0.7 * a * std::sin(phase), q[kHipR] = -q[kHipL];
+      q[kKneeL] = 1.6 * a * std::max(0.0, std::sin(phase + 0.5 * M_PI));
+      q[kKneeR] = 1.6 * a * std::max(0.0, -std::sin(phase + 0.5 * M_PI));
+      q[kWaist] = 0.15 * a;
+      q[kShoulderL] = -0.5 * a * std::sin(phase) - 0.3 * a, q[kShoulderR] = 0.5 * a * std::sin(phase) - 0.3 * a;
+      return;
+    }
+    case Pose::kBending:
+      // Picking something up from the floor: trunk ≈ 70° forward, knees a little bent, the hips
+      // back over the heels, arms hanging towards the floor.
+      bend_legs(-0.15, 0.35);
+      q[kWaist] = 1.2;
+      q[kShoulderL] = q[kShoulderR] = -1.2 - 0.25;
+      return;
+    case Pose::kLeaning:
+      // The whole body ≈ 11° back against a wall behind, one foot crossed forward.
+      q[kTilt] = -0.20;
+      q[kHipL] = -0.15, q[kKneeL] = 0.15;
+      q[kShoulderL] = q[kShoulderR] = 0.20;
+      return;
+    case Pose::kSitting: {
+      // Thighs level on the seat, shins down to the floor (forward where the seat is low), the
+      // pelvis over the seat, 0.15 m behind the footprint centre; hands on the thighs.
+      const double knee_z = spec.seat_height_m + p.leg_r;
+      const double shin = ShinLength(p);
+      const double shin_rad = -std::acos(std::clamp((knee_z - 0.01) / shin, 0.0, 1.0));
+      q[kHipL] = q[kHipR] = -0.5 * M_PI;
+      q[kKneeL] = q[kKneeR] = shin_rad + 0.5 * M_PI;
+      q[kDrop] = knee_z - p.hip_z;
+      q[kShiftX] = -kSeatBehind_m;
+      q[kWaist] = -0.05;
+      q[kShoulderL] = q[kShoulderR] = -0.55;
+      return;
+    }
+    case Pose::kCrouching:
+      // A full squat: thighs up past level, shins forward, trunk forward, forearms on the knees.
+      bend_legs(-1.9, 2.3);
+      q[kWaist] = 0.5;
+      q[kShoulderL] = q[kShoulderR] = -1.4;
+      return;
+    case Pose::kHandsUp:
+      q[kAbductL] = 2.8, q[kAbductR] = -2.8;
+      q[kShoulderL] = q[kShoulderR] = -0.2;
+      return;
+    case Pose::kWaving:
+      // The right arm up and out, waving ±0.35 rad at 2 Hz.
+      q[kAbductR] = -2.4 - 0.35 * std::sin(2.0 * M_PI * 2.0 * time_s + own);
+      q[kShoulderR] = -0.2;
+      return;
+    case Pose::kCarryingBox:
+      q[kShoulderL] = q[kShoulderR] = -0.7;
+      q[kAbductL] = -0.05, q[kAbductR] = 0.05;
+      return;
+    case Pose::kCarryingBag:
+      q[kShoulderR] = 0.0;
+      q[kAbductR] = -0.12;  // the bag held clear of the leg
+      return;
+    case Pose::kTalking:
+      // Gesturing with the right hand, ≈ 0.7 Hz.
+      q[kShoulderR] = -0.55 - 0.25 * std::sin(2.0 * M_PI * 0.7 * time_s + own);
+      q[kAbductR] = -0.15;
+      return;
+    case Pose::kTouching:
+      // The right arm round the shoulder of a person 0.5–0.6 m to the right.
+      q[kAbductR] = -1.3;
+      q[kShoulderR] = 0.25;
+      return;
+  }
+}
+
 Plan PlanOf(const AgentSpec& spec) {
   return spec.kind == AgentKind::kChild ? ChildPlan(spec.height_m) : AdultPlan(spec.height_m);
 }
@@ -417,7 +618,8 @@ std::string AgentBodyMjcf(const AgentSpec& spec) {
     case AgentKind::kPerson:
     case AgentKind::kChild:
     case AgentKind::kStanding:
-      x += WalkerMjcf(n, "", PlanOf(spec), spec.appearance, 0.0, 0.0, Arms::kSwing);
+      x += HasPosedBody(spec) ? PosedMjcf(n, PlanOf(spec), spec.appearance, spec.pose)
+                              : WalkerMjcf(n, "", PlanOf(spec), spec.appearance, 0.0, 0.0, Arms::kSwing);
       break;
     case AgentKind::kWheelchair:
       x += WheelchairMjcf(n, 0.0, spec.height_m);
@@ -446,8 +648,9 @@ std::string AgentBodyMjcf(const AgentSpec& spec) {
   return x;
 }
 
-int JointCount(AgentKind kind) {
-  switch (kind) {
+int JointCount(const AgentSpec& spec) {
+  if (HasPosedBody(spec)) return kPosedJointCount;
+  switch (spec.kind) {
     case AgentKind::kPerson:
     case AgentKind::kChild:
     case AgentKind::kStanding:
@@ -464,7 +667,8 @@ int JointCount(AgentKind kind) {
   return 4;
 }
 
-void PoseJoints(const AgentSpec& spec, const AgentState& state, double* angles_out) {
+void PoseJoints(const AgentSpec& spec, const AgentState& state, double time_s, double* angles_out) {
+  if (HasPosedBody(spec)) return PosedAngles(spec, state, time_s, angles_out);
   const double v = state.speed_mps, phase = state.gait_phase_rad;
   switch (spec.kind) {
     case AgentKind::kPerson:
@@ -517,8 +721,30 @@ double GaitCycleLength(const AgentSpec& spec) {
     case AgentKind::kWalkingFrame:
       return 2.0 * 0.30 * spec.height_m;  // short steps behind the frame
     default:
-      return 2.0 * 0.415 * spec.height_m;  // the pusher, too
+      // Running strides ≈ 1.6 × the walking ones (Novacheck 1998).
+      return (spec.pose == Pose::kRunning ? 1.6 : 1.0) * 2.0 * 0.415 * spec.height_m;  // the pusher, too
   }
+}
+
+std::string_view PoseLabel(const AgentSpec& spec, bool moving, bool seated_person) {
+  if (seated_person) return "seated_wheelchair";
+  switch (spec.kind) {
+    case AgentKind::kWheelchair:
+      return "seated_wheelchair";
+    case AgentKind::kCrutches:
+      return "crutches";
+    case AgentKind::kWalkingFrame:
+      return "walking_frame";
+    default:
+      break;
+  }
+  if (spec.pose != Pose::kUpright) return PoseName(spec.pose);
+  return moving ? "walking" : "standing";
+}
+
+Eigen::Vector2d SeatPoint_W(const AgentSpec& spec) {
+  const double f = spec.facing_deg * M_PI / 180.0;
+  return spec.path_m.front() - kSeatBehind_m * Eigen::Vector2d(std::cos(f), std::sin(f));
 }
 
 double HeadHeight(const AgentSpec& spec) {

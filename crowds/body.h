@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <string_view>
 
 #include "crowds/agent.h"
 
@@ -24,15 +25,28 @@ std::string AgentBodyMjcf(const AgentSpec& spec);
 /// MJCF children of <asset> shared by all bodies (clothing pattern textures and materials).
 std::string BodyAssetsMjcf();
 
-/// Hinge joints of the kind's body, in qpos order (MJCF order).
-int JointCount(AgentKind kind);
+/// Joints of the agent's body, in qpos order (MJCF order).
+int JointCount(const AgentSpec& spec);
 
-/// Joint angles (rad) of the agent at `state`, JointCount(spec.kind) values in qpos order:
+/// Joint values (rad; m for slides) of the agent at `state` and time `time_s`, JointCount(spec)
+/// values in qpos order. A posed person (pose other than upright): tilt, shift, drop (slides),
+/// hip_l, knee_l, hip_r, knee_r, waist, shoulder_l, abduct_l, shoulder_r, abduct_r. Upright:
 /// person, child, standing: hip_l, hip_r, shoulder_l, shoulder_r (gait; standing: all 0);
 /// wheelchair: wheel_l, wheel_r (odometer / radius), shoulder_l, shoulder_r (push cycle);
 /// push_wheelchair: wheel_l, wheel_r, the pusher's hip_l, hip_r; crutches: hip_l, hip_r,
 /// crutch_l, crutch_r (swing-through gait); walking_frame: hip_l, hip_r.
-void PoseJoints(const AgentSpec& spec, const AgentState& state, double* angles_out);
+void PoseJoints(const AgentSpec& spec, const AgentState& state, double time_s, double* angles_out);
+
+/// The pose label of the ground truth (docs/poses.md): the pose's name; an upright person
+/// "walking" when `moving` (the ground truth's flag, docs/ground_truth.md), else "standing"; aid
+/// users "seated_wheelchair", "crutches", "walking_frame". `seated_person`: the second person
+/// of a push_wheelchair.
+std::string_view PoseLabel(const AgentSpec& spec, bool moving, bool seated_person);
+
+/// A sitting person's hips are this far behind the footprint centre, over the seat (m).
+inline constexpr double kSeatBehind_m = 0.15;
+/// Where a sitting person's seat must be: under the hips.
+Eigen::Vector2d SeatPoint_W(const AgentSpec& spec);
 
 /// Distance travelled (m) per full cycle of the kind's gait (walkers: 2 steps of 0.415 H,
 /// Dean 1965 / Hoff 1976; wheelchairs: one push).

@@ -506,6 +506,8 @@ void Crowd::SetUpAgent(size_t i, uint64_t fluct_seed, std::vector<AgentSpec>* sc
   if (s.path_m.size() > 1) {
     const Eigen::Vector2d d = s.path_m[1] - s.path_m[0];
     st.heading_rad = std::atan2(d.y(), d.x());
+  } else {
+    st.heading_rad = WrapAngle(s.facing_deg * M_PI / 180.0);
   }
   switch (s.motion) {
     case Motion::kScripted:

@@ -74,6 +74,7 @@ void ScriptedPaths::Evaluate() {
     st.odometer_m = walked;
     if (v.size() == 1) {
       st.p_W = v[0];
+      st.heading_rad = std::remainder(spec.facing_deg * M_PI / 180.0, 2.0 * M_PI);
       st.v_W.setZero();
       st.speed_mps = 0.0;
       st.gait_phase_rad = 0.0;

@@ -23,12 +23,15 @@ struct Detection {
   std::optional<Eigen::Vector2d> v_W;     ///< Velocity (m/s), when the method estimates it.
   std::string class_name = "person";
   double score = 1.0;                     ///< Confidence in [0, 1].
-  double height_m = 0.0;                  ///< Top of the detection above the floor (m), if known.
+  /// Height above the floor (m), if known: the top of the detection; for a head detector (head_W
+  /// set) the head centre's.
+  double height_m = 0.0;
   int points = 0;                         ///< Supporting 3D points, if point-based.
   /// Image box (x0, y0, x1, y1, inclusive), for image-space detectors.
   std::optional<Eigen::Vector4i> box_px;
   /// Centroid depth along the optical axis (m), for detectors that estimate it (seed 001).
   std::optional<double> depth_m;
+  std::optional<Eigen::Vector3d> head_W;  ///< Head centre, world frame (m), for head detectors (seed 002).
   /// Track id, for methods that track (≥ 1).
   std::optional<int> track_id;
 };
@@ -55,6 +58,10 @@ struct StageDetections {
 
 struct PerceptionOutput {
   std::vector<Detection> detections;
+  /// Candidates the method scored and turned down (below its score threshold), for curves over
+  /// the score (seed 002's precision/recall and EER); the counts and matches of `detections`
+  /// never include them.
+  std::vector<Detection> rejected;
   /// The method's stages, in pipeline order, each scored as `detections` is (seed 001's
   /// "detector", "ekf", "hmm": its Fig. 9); empty for single-stage methods.
   std::vector<StageDetections> stages;

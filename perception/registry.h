@@ -23,6 +23,9 @@ struct Capabilities {
   bool reports_groups = false;        ///< Groups of people (scored by the crowd measures).
   bool needs_previous_frame = false;  ///< Works on pairs of frames (the first gives nothing).
   bool image_boxes = false;           ///< Detections carry image boxes (scored by box IoU too).
+  /// Detections carry head centres (Detection::head_W), scored by seed 002's head rule too
+  /// (scoring/head_score.h): precision/recall over the score, EER, AP.
+  bool head_estimates = false;
 };
 
 /// A method's parameters, whatever their type: the keys its Serialize declares.

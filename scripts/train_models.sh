@@ -5,6 +5,9 @@
 #                 on 2 cores left to it);
 #   proposal_net  its prior pipeline's crop classifier [ref. 18] on depth-cluster proposals:
 #                 models/proposal_net_{depth,rgb}.pt (about 25 min).
+#   head_vfh_svm  seed 002's head classifier (VFH + RBF SVM): models/head_vfh_svm.yml from the
+#                 KTP-like and the poses scenes, seeds 1..3 (about 6 min), then scored by runs
+#                 of each scene at seed 101, which no training image came from (docs/head_detector.md).
 # Steps:
 #   1. export the hospital corridor, the station at rush hour and the density ramp, seeds 1..8,
 #      60 samples each (every 5th frame): 1440 images, split 0.8:0.1:0.1 by scenario and seed
@@ -27,9 +30,27 @@ cb=./build/crowdbench
 case "$detector" in
   aid_net) epochs=${CROWDBENCH_TRAIN_EPOCHS:-20} ;;
   proposal_net) epochs=${CROWDBENCH_TRAIN_EPOCHS:-4} ;;
-  *) echo "train_models.sh: DETECTOR is aid_net or proposal_net, not $detector" >&2; exit 1 ;;
+  head_vfh_svm) ;;
+  *) echo "train_models.sh: DETECTOR is aid_net, proposal_net or head_vfh_svm, not $detector" >&2; exit 1 ;;
 esac
 mkdir -p "$work" models
+if [ "$detector" = head_vfh_svm ]; then
+  scenes=(configs/ktp_still.yaml configs/ktp_translation.yaml configs/ktp_rotation.yaml configs/ktp_arc.yaml
+          configs/poses.yaml)
+  # Every 24th frame of each scene and seed (60 samples), split by sequence 0.8:0.2 (train, val).
+  [ -d "$work/heads_dataset" ] ||
+    "$cb" export "${scenes[@]}" --seeds 1..3 --frames-per-scenario 60 --every 24 --jobs 2 --split 0.8:0.2:0 \
+      --formats coco --out "$work/heads_dataset"
+  model=models/head_vfh_svm.yml
+  if [ ! -f "$model" ] || [ -n "${CROWDBENCH_FORCE:-}" ]; then
+    "$cb" train "$work/heads_dataset" --detector head_vfh_svm --out "$model" ${CROWDBENCH_FORCE:+--force}
+  fi
+  # Each scene at a seed no training image came from: report.json's "heads", METHOD_heads.png.
+  for scene in "${scenes[@]}"; do
+    "$cb" run "$scene" --seed 101 --out "$work/heads_$(basename "$scene" .yaml)" --force
+  done
+  exit 0
+fi
 [ -d "$work/dataset" ] ||
   "$cb" export configs/hospital_corridor.yaml configs/station_rush_hour.yaml configs/density_ramp.yaml \
     --seeds 1..8 --frames-per-scenario 60 --every 5 --jobs 2 --formats coco --out "$work/dataset"

@@ -23,6 +23,8 @@ struct PersonTruth {
   Eigen::Vector3d head_top_W{0, 0, 0};  ///< Top of the head (hair included).
   Eigen::Vector3d torso_W{0, 0, 0};     ///< Centre of the torso.
   Eigen::Vector2d feet_W{0, 0};         ///< On the floor under the torso centre.
+  /// What the person does: a pose name, "walking", "standing", or the aid (crowds::PoseLabel).
+  std::string pose;
 };
 
 struct AgentTruth {

@@ -250,9 +250,9 @@ World::World(const WorldConfig& config) : config_(config) {
       if (first_joint < 0) first_joint = j;
       ++joints;
     }
-    CB_CHECK(joints == crowds::JointCount(config_.agents[i].kind),
-             "agent body " << name << " has " << joints << " joints, its kind "
-                           << crowds::JointCount(config_.agents[i].kind));
+    CB_CHECK(joints == crowds::JointCount(config_.agents[i]),
+             "agent body " << name << " has " << joints << " joints, its kind and pose "
+                           << crowds::JointCount(config_.agents[i]));
     agent_qpos_.push_back(first_joint >= 0 ? model_->jnt_qposadr[first_joint] : 0);
     root_agent[body] = static_cast<int>(i);
     agent_body_.push_back(body);
@@ -355,6 +355,7 @@ void World::FillBodyTruth(size_t i, AgentTruth* a) const {
     p.head_top_W = p.head_W + Eigen::Vector3d(0, 0, 1.045 * model_->geom_size[3 * g.head]);
     p.torso_W = xpos(g.torso);
     p.feet_W = p.torso_W.head<2>();
+    p.pose = crowds::PoseLabel(config_.agents[i], a->moving, !a->people.empty());
     a->people.push_back(p);
   }
   a->head_W = a->people.front().head_W;
@@ -415,7 +416,7 @@ void World::WritePoses() {
     quat[1] = 0.0;
     quat[2] = 0.0;
     quat[3] = std::sin(0.5 * s.heading_rad);
-    crowds::PoseJoints(config_.agents[i], s, data_->qpos + agent_qpos_[i]);
+    crowds::PoseJoints(config_.agents[i], s, crowd_->time_s(), data_->qpos + agent_qpos_[i]);
   }
   agents_inside_hall_ = true;
   for (size_t i = 0; i < states.size(); ++i) {

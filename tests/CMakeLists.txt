@@ -2,6 +2,7 @@ crowdbench_add_test(geometry_test SOURCES common/geometry_test.cc DEPS crowdbenc
 crowdbench_add_test(motion_test SOURCES crowds/motion_test.cc DEPS crowdbench::crowds)
 crowdbench_add_test(score_test SOURCES scoring/score_test.cc DEPS crowdbench::scoring)
 crowdbench_add_test(detection_ap_test SOURCES scoring/detection_ap_test.cc DEPS crowdbench::scoring)
+crowdbench_add_test(head_score_test SOURCES scoring/head_score_test.cc DEPS crowdbench::scoring)
 crowdbench_add_test(tracking_test SOURCES scoring/tracking_test.cc DEPS crowdbench::scoring)
 crowdbench_add_test(depth_sensor_test SOURCES render/depth_sensor_test.cc render/noise_field_test.cc
                     render/registration_test.cc DEPS crowdbench::render)
@@ -28,6 +29,13 @@ crowdbench_add_test(ground_plane_test SOURCES perception/ground_plane/ground_pla
 crowdbench_add_test(euclidean_clusters_test
                     SOURCES perception/euclidean_clusters/euclidean_clusters_test.cc
                     DEPS crowdbench::euclidean_clusters)
+crowdbench_add_test(head_detector_test SOURCES perception/head_detector/head_detector_test.cc
+                    DEPS crowdbench::head_detector crowdbench::common)
+crowdbench_add_test(pcl_people_test SOURCES perception/pcl_people/pcl_people_test.cc
+                    DEPS crowdbench::pcl_people crowdbench::common)
+# The test includes pcl/people/* itself: the stand-in for PCL's visualiser header (no VTK).
+target_include_directories(pcl_people_test BEFORE PRIVATE
+                           ${PROJECT_SOURCE_DIR}/perception/pcl_people/pcl_shim)
 foreach(part dbscan occlusion_polygon personal_space lab_fill ground_plane_average group_tracker)
   crowdbench_add_test(${part}_test SOURCES perception/crowd_flow/${part}_test.cc
                       DEPS crowdbench::crowd_flow)
@@ -49,6 +57,9 @@ add_dependencies(export_test crowdbench)
 crowdbench_add_test(train_test SOURCES apps/train_test.cc DEPS crowdbench::apps nlohmann_json::nlohmann_json TIMEOUT 2400)
 target_compile_definitions(train_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
 add_dependencies(train_test crowdbench)
+crowdbench_add_test(head_train_test SOURCES apps/head_train_test.cc DEPS crowdbench::apps nlohmann_json::nlohmann_json TIMEOUT 1800)
+target_compile_definitions(head_train_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
+add_dependencies(head_train_test crowdbench)
 crowdbench_add_test(aid_net_test SOURCES perception/aid_net/aid_net_test.cc
                     DEPS crowdbench::aid_net crowdbench::common ${TORCH_LIBRARIES})
 set_target_properties(aid_net_test PROPERTIES CXX_STANDARD 17)  # it includes torch (perception/aid_net)

@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <set>
 #include <string>
@@ -180,6 +181,28 @@ TEST(ScenarioTest, DefaultIsConfigsDefaultYaml) {
   EXPECT_EQ(built_in.frame_count(), 60);
 }
 
+// Every scenario the bench ships loads: a schema change that breaks one fails here, not in a
+// user's hands.
+TEST(ScenarioTest, EveryShippedScenarioLoads) {
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator("configs")) {
+    if (e.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW(LoadScenarioFile(e.path().string()));
+    ++files;
+  }
+  EXPECT_GE(files, 18);  // the 13 of the crowd and seed 000/001 scenes, poses, the 4 KTP-like
+}
+
+TEST(ScenarioTest, ThePosesSetHoldsEveryPose) {
+  const Scenario s = LoadScenarioFile("configs/poses.yaml");
+  std::set<crowds::Pose> poses;
+  for (const crowds::AgentSpec& a : s.world.agents) poses.insert(a.pose);
+  for (const auto& [name, pose] : crowds::kPoseNames)
+    if (pose != crowds::Pose::kUpright) EXPECT_TRUE(poses.count(pose)) << name;
+  EXPECT_EQ(s.sensor.model, render::DepthModel::kKinectV2);  // the sensor of the paper's own recordings
+}
+
 TEST(ScenarioTest, MissingKeysTakeStructDefaults) {
   Scenario expected;
   expected.sensor.seed = StreamSeed(expected.seed, "sensor");
@@ -236,7 +259,7 @@ TEST(ScenarioTest, UnknownNestedKey) {
     const std::string m = err.what();
     EXPECT_CONTAINS(m, "tests/data/scenarios/unknown_nested_key.yaml:7:5: agents[1].sped_mps: "
                        "unknown key (allowed: id, kind, motion, path_m, speed_mps, start_time_s, "
-                       "end, height_m, second_height_m, appearance)");
+                       "end, height_m, second_height_m, appearance, pose, facing_deg)");
   }
 }
 
@@ -286,7 +309,7 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),
                   "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, kinect_v2, ideal)");
   EXPECT_CONTAINS(ErrorOf("perception: {methods: [yolo]}\n"),
-                  "perception.methods[0]: unknown method \"yolo\" (allowed: euclidean_clusters, crowd_flow, hog, mobility_aids)");
+                  "perception.methods[0]: unknown method \"yolo\" (allowed: euclidean_clusters, crowd_flow, hog, mobility_aids, head_vfh_svm)");
   EXPECT_CONTAINS(ErrorOf("perception:\n  crowd_flow: {flow: lucas_kanade}\n"),
                   "perception.crowd_flow.flow: unknown value \"lucas_kanade\" (allowed: dis, farneback)");
   EXPECT_CONTAINS(ErrorOf("perception:\n  crowd_flow: {step_px: 0}\n"),
@@ -294,6 +317,29 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("spawner: {count: 3, region_min_m: [0, 0], region_max_m: [1, 1]}\n"),
                   "t.yaml:1:10: spawner.min_leg_m: 2 (the default) is too long for the region: at most half its diagonal, 0.707 m");
   EXPECT_CONTAINS(ErrorOf("a: 1\n---\nb: 2\n"), "t.yaml:3:1: a scenario holds one YAML document");
+  // Poses (docs/poses.md): an unknown name, a pose for a kind that cannot take it, a pose that
+  // stays put on a path, and a sitting person with nothing to sit on.
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[3, 0]], pose: cartwheel}\n"),
+                  "agents[0].pose: unknown value \"cartwheel\" (allowed: upright, running, bending, leaning, "
+                  "sitting, crouching, hands_up, waving, carrying_box, carrying_bag, talking, touching)");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[3, 0]], kind: wheelchair, pose: waving}\n"),
+                  "agents[0].pose: waving applies to kinds person, child and standing, not wheelchair");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[3, 0], [5, 0]], pose: bending}\n"),
+                  "agents[0].pose: bending keeps the person in place: give path_m one point");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[3, 0], [5, 0]], facing_deg: 90}\n"),
+                  "agents[0].facing_deg: applies to a one-point path only");
+  EXPECT_CONTAINS(ErrorOf("agents:\n  - {path_m: [[3, 0]], pose: sitting}\n"),
+                  "agents[0].pose: sitting needs something to sit on: no obstacle 0.3 to 0.6 m high under "
+                  "the seat at [2.85, 0], 0.15 m behind the agent");
+  // A table is no seat; a bench of seat height is, and gives its height to the seat.
+  EXPECT_CONTAINS(ErrorOf("scene:\n  obstacles:\n    - {min_m: [2.5, -0.5], max_m: [3.1, 0.5], height_m: 0.75}\n"
+                          "agents:\n  - {path_m: [[3, 0]], pose: sitting}\n"),
+                  "sitting needs something to sit on");
+  const Scenario seated = ParseScenario(
+      "scene:\n  obstacles:\n    - {min_m: [2.5, -0.8], max_m: [3.0, 0.8], height_m: 0.42}\n"
+      "agents:\n  - {path_m: [[3, 0]], pose: sitting}\n", kSource);
+  EXPECT_EQ(seated.world.agents[0].pose, crowds::Pose::kSitting);
+  EXPECT_DOUBLE_EQ(seated.world.agents[0].seat_height_m, 0.42);
 
   // An empty method list is allowed, and the model switch works.
   const Scenario s = ParseScenario("perception: {methods: []}\nsensor: {model: ideal}\n", kSource);

@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -22,6 +24,20 @@ struct ShellResult {
   std::string out;     ///< stdout (and stderr, where the command sends it there)
   double seconds = 0;  ///< wall-clock time
 };
+
+/// A scratch path for a test's files: TMPDIR/crowdbench_TEST_PID/NAME (its folder made).
+inline std::filesystem::path ScratchPath(const std::string& test, const std::string& name) {
+  const std::filesystem::path p =
+      std::filesystem::temp_directory_path() / ("crowdbench_" + test + "_" + std::to_string(::getpid())) / name;
+  std::filesystem::create_directories(p.parent_path());
+  return p;
+}
+
+/// A whole file as text ("" when it cannot be read).
+inline std::string ReadText(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
 
 inline ShellResult RunShell(const std::string& command) {
   const auto start = std::chrono::steady_clock::now();

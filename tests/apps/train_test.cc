@@ -26,16 +26,8 @@ crowdbench::testing::ShellResult Crowdbench(const std::string& args) {
   return crowdbench::testing::RunShell(std::string(CROWDBENCH_BINARY) + " " + args + " 2>&1");
 }
 
-fs::path Scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("crowdbench_train_test_" + std::to_string(::getpid())) / name;
-  fs::create_directories(p.parent_path());
-  return p;
-}
-
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+fs::path Scratch(const std::string& name) { return crowdbench::testing::ScratchPath("train_test", name); }
+using crowdbench::testing::ReadText;
 
 nlohmann::json ReadJson(const fs::path& p) {
   std::ifstream in(p);

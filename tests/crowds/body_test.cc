@@ -115,7 +115,7 @@ TEST(BodyTest, EveryKindLoadsWithItsJointsAndVisualOnlyGeoms) {
   for (AgentKind kind : AllKinds()) {
     SCOPED_TRACE(Name(kind));
     sim::World w(OneAgent(kind, 1.7, 0.0));  // CHECKs the joint count against JointCount
-    EXPECT_EQ(static_cast<int>(AgentAngles(w).size()), JointCount(kind));
+    EXPECT_EQ(static_cast<int>(AgentAngles(w).size()), JointCount(w.agent_specs()[0]));
     const std::vector<int> geoms = AgentGeoms(w);
     EXPECT_GE(geoms.size(), 7u);
     for (int g : geoms) {
@@ -292,6 +292,147 @@ TEST(BodyTest, CrutchesSwingTogetherAgainstTheLegs) {
   EXPECT_DOUBLE_EQ(hl, hr);
   EXPECT_LT(cl, -0.1);  // crutches forwards
   EXPECT_GT(hl, 0.1);   // legs back
+}
+
+// ---- Poses (docs/poses.md) ----------------------------------------------------------------
+// A 1.75 m adult: hips 0.90 m, head centre 1.635 m, shoulders 1.42 m, arm 0.64 m (AdultPlan).
+constexpr double kHip_m = 0.90, kHead_m = 1.635, kShoulder_m = 1.42, kArm_m = 0.64, kLegR_m = 0.075;
+
+// One adult at (5, 0) in `pose`, facing +x; stays-put poses stand on one point.
+sim::WorldConfig Posed(Pose pose, double speed_mps = 0.0) {
+  sim::WorldConfig c = OneAgent(AgentKind::kPerson, 1.75, speed_mps);
+  AgentSpec& a = c.agents[0];
+  a.pose = pose;
+  if (PoseStaysPut(pose) || speed_mps == 0.0) a.path_m = {{5.0, 0.0}};
+  return c;
+}
+
+Eigen::Vector3d GeomPos(sim::World& w, const char* name) {
+  const int g = mj_name2id(w.model(), mjOBJ_GEOM, name);
+  EXPECT_GE(g, 0) << name;
+  const double* x = w.data()->geom_xpos + 3 * std::max(g, 0);
+  return {x[0], x[1], x[2]};
+}
+
+// Lowest and highest point of the agent's geoms.
+std::pair<double, double> ZRange(sim::World& w) {
+  double lo = 1e9, hi = -1e9;
+  for (int g : AgentGeoms(w)) {
+    const double z = w.data()->geom_xpos[3 * g + 2], h = HalfHeightZ(w.model(), w.data(), g);
+    lo = std::min(lo, z - h), hi = std::max(hi, z + h);
+  }
+  return {lo, hi};
+}
+
+TEST(PoseTest, EveryPoseLoadsWithTheArticulatedBodyAndStandsOnTheFloor) {
+  for (const auto& [name, pose] : kPoseNames) {
+    SCOPED_TRACE(std::string(name));
+    sim::World w(Posed(pose));
+    EXPECT_EQ(static_cast<int>(AgentAngles(w).size()), JointCount(w.agent_specs()[0]));
+    w.Advance(0.1);
+    const auto [lo, hi] = ZRange(w);
+    // Feet reach the floor but not through it (a sitting person's feet hang at most 4 cm
+    // above it on a 0.45 m seat); the body stays under 1.75 m + raised arms.
+    EXPECT_GT(lo, -0.03);
+    EXPECT_LT(lo, 0.05);
+    EXPECT_LT(hi, kShoulder_m + kArm_m + 0.1);
+  }
+}
+
+TEST(PoseTest, HeadsAreWhereThePoseBringsThem) {
+  auto head = [](Pose pose) {
+    sim::World w(Posed(pose));
+    return GeomPos(w, "agent1_head");
+  };
+  const Eigen::Vector3d upright = head(Pose::kUpright);
+  EXPECT_NEAR(upright.z(), kHead_m, 0.005);
+  // Sitting on a 0.45 m seat: the hips drop to the seat + the thigh's radius (0.525 m), the
+  // trunk leans back 0.05 rad; the hips are kSeatBehind_m behind the footprint centre.
+  const Eigen::Vector3d sit = head(Pose::kSitting);
+  EXPECT_NEAR(sit.z(), 0.45 + kLegR_m + (kHead_m - kHip_m) * std::cos(0.05), 0.01);
+  EXPECT_NEAR(sit.x(), 5.0 - kSeatBehind_m - (kHead_m - kHip_m) * std::sin(0.05), 0.01);
+  // Bending ≈ 70° forward at the hips: the head comes level with the hips' height or below
+  // 1.3 m, and ahead of the feet by more than half the trunk.
+  const Eigen::Vector3d bend = head(Pose::kBending);
+  EXPECT_LT(bend.z(), 1.3);
+  EXPECT_GT(bend.x() - 5.0, 0.5 * (kHead_m - kHip_m));
+  // A full squat brings the head below 1.2 m (hips ≈ 0.3 m above the floor).
+  EXPECT_LT(head(Pose::kCrouching).z(), 1.2);
+  EXPECT_GT(head(Pose::kCrouching).z(), 0.7);
+  // Leaning back 0.2 rad about the feet: the head moves back by 1.635 sin 0.2 = 0.325 m.
+  const Eigen::Vector3d lean = head(Pose::kLeaning);
+  EXPECT_NEAR(lean.x(), 5.0 - kHead_m * std::sin(0.2), 0.01);
+  EXPECT_NEAR(lean.z(), kHead_m * std::cos(0.2), 0.01);
+  // Poses of the arms leave the head where it is.
+  for (Pose p : {Pose::kHandsUp, Pose::kWaving, Pose::kCarryingBox, Pose::kTalking})
+    EXPECT_NEAR((head(p) - upright).norm(), 0.0, 1e-6) << PoseName(p);
+}
+
+TEST(PoseTest, HandsUpRaisesBothArmsAboveTheHeadAndWavingMovesOne) {
+  sim::World up(Posed(Pose::kHandsUp));
+  for (const char* arm : {"agent1_arm_l", "agent1_arm_r"})
+    EXPECT_GT(GeomPos(up, arm).z(), kShoulder_m + 0.25) << arm;  // mid-arm above the shoulder
+  sim::World wave(Posed(Pose::kWaving));
+  // One 0.5 s cycle of the ±0.35 rad wave sampled 20 times: the peak-to-peak is at least
+  // 0.70 cos(π/20) = 0.69 rad.
+  double lo = 1e9, hi = -1e9;
+  for (int k = 0; k < 20; ++k) {
+    wave.Advance(0.025);
+    lo = std::min(lo, JointAngle(wave, "agent1_abduct_r")), hi = std::max(hi, JointAngle(wave, "agent1_abduct_r"));
+  }
+  EXPECT_GT(hi - lo, 0.69);
+  EXPECT_LT(hi - lo, 0.70 + 1e-9);
+  EXPECT_GT(GeomPos(wave, "agent1_arm_r").z(), kShoulder_m);
+  EXPECT_LT(GeomPos(wave, "agent1_arm_l").z(), kShoulder_m);  // the other hangs
+}
+
+TEST(PoseTest, APosedWalkerStillWalksItsLegs) {
+  for (Pose pose : {Pose::kRunning, Pose::kCarryingBox, Pose::kHandsUp}) {
+    SCOPED_TRACE(std::string(PoseName(pose)));
+    sim::World w(Posed(pose, pose == Pose::kRunning ? 3.0 : 1.2));
+    const double cycle_s = GaitCycleLength(w.agent_specs()[0]) / w.agent_specs()[0].speed_mps;
+    w.Advance(0.25 * cycle_s);
+    const double h1 = JointAngle(w, "agent1_hip_l");
+    w.Advance(0.5 * cycle_s);
+    EXPECT_GT(std::abs(JointAngle(w, "agent1_hip_l") - h1), 0.5);
+  }
+  // Running strides are longer than walking ones.
+  AgentSpec walk, run;
+  run.pose = Pose::kRunning;
+  EXPECT_GT(GaitCycleLength(run), 1.4 * GaitCycleLength(walk));
+}
+
+TEST(PoseTest, GroundTruthLabelsEachPersonsPose) {
+  sim::WorldConfig c = Posed(Pose::kCrouching);
+  AgentSpec walker = OneAgent(AgentKind::kPerson, 1.7, 1.2, 2.0).agents[0];
+  walker.id = 2;
+  AgentSpec still = OneAgent(AgentKind::kStanding, 1.7, 0.0, 8.0).agents[0];
+  still.id = 3;
+  still.path_m = {{8.0, 3.0}};
+  AgentSpec pushed = OneAgent(AgentKind::kPushWheelchair, 1.7, 1.0, 2.0).agents[0];
+  pushed.id = 4;
+  pushed.path_m = {{2.0, -4.0}, {9.0, -4.0}};
+  c.agents.insert(c.agents.end(), {walker, still, pushed});
+  sim::World w(c);
+  for (int k = 0; k < 12; ++k) w.Advance(0.1);  // past the moving flag's first second
+  const sim::TruthFrame t = w.Truth(0);
+  ASSERT_EQ(t.agents.size(), 4u);
+  EXPECT_EQ(t.agents[0].people[0].pose, "crouching");
+  EXPECT_EQ(t.agents[1].people[0].pose, "walking");
+  EXPECT_EQ(t.agents[2].people[0].pose, "standing");
+  ASSERT_EQ(t.agents[3].people.size(), 2u);
+  EXPECT_EQ(t.agents[3].people[0].pose, "walking");
+  EXPECT_EQ(t.agents[3].people[1].pose, "seated_wheelchair");
+}
+
+TEST(PoseTest, AFacingTurnsAPersonWhoStaysPut) {
+  sim::WorldConfig c = Posed(Pose::kBending);
+  c.agents[0].facing_deg = 90;
+  sim::World w(c);
+  const Eigen::Vector3d h = GeomPos(w, "agent1_head");
+  EXPECT_NEAR(h.x(), 5.0, 0.01);
+  EXPECT_GT(h.y(), 0.5 * (kHead_m - kHip_m));  // bent towards +y
+  EXPECT_NEAR(w.agent_states()[0].heading_rad, M_PI / 2, 1e-9);
 }
 
 TEST(BodyTest, RandomAppearanceDrawsPatternsAndHair) {
