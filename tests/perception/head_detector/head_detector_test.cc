@@ -919,7 +919,11 @@ TEST(HeadDetectorTest, FindsPeopleInRooms) {
 
 TEST(HeadDetectorTest, PrintsStageTimes) {
   // Prints only (no timing is asserted): the rooms above (a wall 7 m away fills the back of the
-  // view: every pixel valid) and halls (the floor and 5 people only).
+  // view: every pixel valid) and halls (the floor and 5 people only). Under AddressSanitizer the
+  // times mean nothing: skipped.
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "times under AddressSanitizer mean nothing";
+#endif
   HeadDetector detector = RoomTrainedDetector();
   std::vector<TruthScene> rooms, halls;
   for (uint64_t seed = 200; seed < 204; ++seed) {
