@@ -566,7 +566,7 @@ void SeatSittingAgents(Scenario* sc, const Read& r, const config::YamlDocument& 
                  "sitting needs something to sit on: no obstacle " + Num(crowds::kMinSeatHeight_m) +
                      " to " + Num(crowds::kMaxSeatHeight_m) + " m high under the seat at " + Xy(seat) +
                      ", " + Num(crowds::kSeatBehind_m) +
-                     " m behind the agent (add a box to obstacles: a bench or a chair)");
+                     " m behind the agent (add a box to scene.obstacles: a bench or a chair)");
     }
     a.seat_height_m = *height;
   }
