@@ -12,32 +12,34 @@ namespace {
 const cv::Scalar kInk(40, 40, 40), kCurve(200, 90, 20), kEer(30, 30, 210), kDiagonal(180, 180, 180);
 
 void DrawCurve(cv::Mat* img, const scoring::HeadScore& s) {
-  const Chart c{img, {70, 60, 420, 380}, 0, 1, 0, 1};
-  c.Axes(Format("heads within %.2f m (seed 002, Fig. 6)", s.match_radius_m), "recall", "precision", 0.1, 0.1);
+  const Chart c{img, {70, 80, 420, 380}, 0, 1, 0, 1};
+  c.Axes(Format("heads within %.2f m%s (seed 002, Fig. 6)", s.match_radius_m,
+                s.distance == scoring::HeadDistance::kBox ? " of the box" : ""), "recall", "precision", 0.1, 0.1);
   c.Polyline({{0, 0}, {1, 1}}, kDiagonal, 1);  // P = R: the EER lies on it
   std::vector<std::pair<double, double>> points;
   for (const scoring::HeadCurvePoint& p : s.all.points) points.push_back({p.recall, p.precision});
   c.Polyline(points, kCurve);
   const scoring::HeadCurve& a = s.all;
-  Chart::LegendEntry(img, {70, 480}, kCurve,
+  Chart::LegendEntry(img, {70, 510}, kCurve,
                      Format("%d heads, %d true and %d false positives; AP %s", a.labels, a.true_positives,
                             a.false_positives, a.ap ? Format("%.3f", *a.ap).c_str() : "none"));
   if (a.eer.point) {
     c.Dot(a.eer.point->rate, a.eer.point->rate, kEer, true);
-    Chart::LegendEntry(img, {70, 505}, kEer,
-                       Format("EER %.1f %% at score %.3f (paper: 87.6 %% on KTP, 86.5 %% own poses)",
-                              100 * a.eer.point->rate, a.eer.point->score_threshold),
+    Chart::LegendEntry(img, {70, 535}, kEer,
+                       Format("EER %.1f %% at score %.3f", 100 * a.eer.point->rate, a.eer.point->score_threshold),
                        true);
   } else {
-    cv::putText(*img, "no EER: " + a.eer.why_none, {70, 510}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kEer, 1,
-                cv::LINE_AA);
+    cv::putText(*img, "no EER:", {70, 540}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kEer, 1, cv::LINE_AA);
+    cv::putText(*img, a.eer.why_none, {70, 560}, cv::FONT_HERSHEY_SIMPLEX, 0.4, kEer, 1, cv::LINE_AA);
   }
+  cv::putText(*img, "the paper's EER: 87.6 % on KTP, 86.5 % on its own poses (Table I)", {70, 585},
+              cv::FONT_HERSHEY_SIMPLEX, 0.4, kInk, 1, cv::LINE_AA);
 }
 
 /// Recall per pose: over all detections (ring) and at the EER's cut (filled).
 void DrawPoses(cv::Mat* img, const scoring::HeadScore& s) {
   const int n = std::max<int>(1, static_cast<int>(s.by_pose.size()));
-  const Chart c{img, {590, 60, 420, 380}, 0, double(n), 0, 1};
+  const Chart c{img, {590, 80, 420, 380}, 0, double(n), 0, 1};
   c.Axes("recall per pose", "", "recall", 1, 0.1);
   for (int k = 0; k < static_cast<int>(s.by_pose.size()); ++k) {
     const scoring::HeadGroupScore& g = s.by_pose[k];
@@ -52,14 +54,14 @@ void DrawPoses(cv::Mat* img, const scoring::HeadScore& s) {
     const cv::Rect into(at.x, at.y, turned.cols, std::min(turned.rows, img->rows - at.y));
     if (into.x + into.width <= img->cols && into.height > 0) turned(cv::Rect(0, 0, into.width, into.height)).copyTo((*img)(into));
   }
-  Chart::LegendEntry(img, {590, 600}, kCurve, "recall over all detections", true);
-  Chart::LegendEntry(img, {590, 625}, kEer, "recall at the EER's cut", true);
+  Chart::LegendEntry(img, {590, 620}, kCurve, "recall over all detections", true);
+  Chart::LegendEntry(img, {590, 645}, kEer, "recall at the EER's cut", true);
 }
 
 }  // namespace
 
 cv::Mat DrawHeadCurve(const std::string& method, const scoring::HeadScore& score) {
-  cv::Mat img(650, 1060, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(670, 1060, CV_8UC3, cv::Scalar(255, 255, 255));
   DrawCurve(&img, score);
   DrawPoses(&img, score);
   cv::putText(img, method, {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, kInk, 1, cv::LINE_AA);

@@ -12,7 +12,7 @@
 //   crowdbench export SCENARIO... --out DIR [--seeds A..B] [--frames-per-scenario N] [--every K]
 //                     [--jobs N] [--split train:val:test] [--formats coco,mobility_aids,kitti,pcd]
 //                     [--cameras sensor|depth|color,...] [--randomise] [--force]
-//   crowdbench train DATASET --out MODEL [--detector aid_net|proposal_net|head_vfh_svm] [--modality depth|rgb] [--camera C]
+//   crowdbench train DATASET --out MODEL [--detector aid_net|proposal_net|head_vfh_svm|pcl_people] [--modality depth|rgb] [--camera C]
 //                    [--epochs N] [--batch N] [--learning-rate R] [--seed N] [--threads N] [--class-balance B]
 //                    [--input-width PX] [--crop PX] [--channels N] [--max-train-samples N] [--force]
 //   crowdbench evaluate MODEL DATASET --out DIR [--split test] [--camera C] [--threads N] [--force]
@@ -35,6 +35,7 @@
 #include "apps/evaluate.h"
 #include "apps/train.h"
 #include "apps/train_heads.h"
+#include "apps/train_pcl_people.h"
 #include "apps/report.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
@@ -255,8 +256,9 @@ CLI::App* AddTrain(CLI::App& app, TrainArgs* a) {
   t->add_option("--detector", c.detector,
                 "aid_net (the paper's own: box, class and depth from the image) or proposal_net (its prior "
                 "pipeline: depth-cluster proposals, each crop classified), seed 001's; head_vfh_svm: seed 002's "
-                "head classifier (VFH + RBF SVM, C and gamma cross-validated) (default aid_net)")
-      ->check(CLI::IsMember({"aid_net", "proposal_net", "head_vfh_svm"}));
+                "head classifier (VFH + RBF SVM, C and gamma cross-validated); pcl_people: the HOG linear SVM of PCL's "
+                "people detector, its peer (default aid_net)")
+      ->check(CLI::IsMember({"aid_net", "proposal_net", "head_vfh_svm", "pcl_people"}));
   t->add_option("--modality", c.modality, "depth (the DepthJet image) or rgb (default depth)")
       ->check(CLI::IsMember({"depth", "rgb"}));
   t->add_option("--camera", c.camera, "Export camera: sensor, depth or color (default: the dataset's only camera)");
@@ -293,6 +295,14 @@ int Train(TrainArgs& a, const std::string& command, std::string* output) {
       h.max_train_samples = a.c.max_train_samples, h.max_val_samples = a.c.max_val_samples;
       h.progress = a.c.progress, h.command = command;
       std::cout << cb::apps::HeadTrainSummaryTable(cb::apps::RunHeadTraining(h));
+      return 0;
+    }
+    if (a.c.detector == "pcl_people") {
+      cb::apps::PclPeopleTrainCommand p;
+      p.dataset = a.c.dataset, p.out = a.c.out, p.camera = a.c.camera, p.force = a.c.force;
+      p.max_train_samples = a.c.max_train_samples, p.max_val_samples = a.c.max_val_samples;
+      p.progress = a.c.progress, p.command = command;
+      std::cout << cb::apps::PclPeopleTrainSummaryTable(cb::apps::RunPclPeopleTraining(p));
       return 0;
     }
     const cb::apps::TrainSummary s = cb::apps::RunTraining(a.c);

@@ -5,6 +5,7 @@
 #include "perception/head_detector/head_detector.h"
 #include "perception/hog/hog_people.h"
 #include "perception/mobility_aids/mobility_aids_method.h"
+#include "perception/pcl_people/pcl_people.h"
 
 namespace crowdbench::apps {
 
@@ -16,6 +17,7 @@ const perception::MethodRegistry& BuiltInMethods() {
     r.Add(perception::hog::Info());
     r.Add(perception::mobility_aids::Info());
     r.Add(perception::head_detector::Info());
+    r.Add(perception::pcl_people::Info());
     return r;
   }();
   return registry;

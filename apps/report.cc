@@ -305,7 +305,21 @@ nlohmann::json Num(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : 
 
 /// A method's stages (seed 001's Fig. 9 and 10): precision and recall of any class and
 /// class-aware, the class check and the depth error of the matches.
-nlohmann::json StagesJson(const MethodRun& m) {
+nlohmann::// Seed 002's head scores: the configured reading, with the other one's figures when it was scored.
+json HeadsJson(const MethodRun& m) {
+  json j = scoring::HeadScoreJson(m.head_score, 50);
+  if (m.head_score_other) {
+    const scoring::HeadScore& o = *m.head_score_other;
+    const scoring::HeadCurve& c = o.all;
+    j["other_reading"] = {{"distance", std::string(config::NameOf(scoring::kHeadDistanceNames, o.distance))},
+                          {"tp", c.true_positives}, {"fp", c.false_positives},
+                          {"ap", c.ap ? json(*c.ap) : json(nullptr)},
+                          {"eer_rate", c.eer.point ? json(c.eer.point->rate) : json(nullptr)}};
+  }
+  return j;
+}
+
+json StagesJson(const MethodRun& m) {
   if (m.stages.empty()) return nullptr;
   nlohmann::json stages = nlohmann::json::array();
   for (const StageRun& s : m.stages) {
@@ -403,7 +417,9 @@ std::string ReportJson(const RunResult& run) {
                   {"tracking_radius_m", s.scoring.tracking_radius_m},
                   {"require_valid_depth", s.scoring.require_valid_depth},
                   {"min_visibility", s.scoring.min_visibility},
-                  {"min_visible_px", s.scoring.min_visible_px}};
+                  {"min_visible_px", s.scoring.min_visible_px},
+                  {"heads", {{"match_radius_m", s.head_scoring.match_radius_m},
+                             {"distance", std::string(config::NameOf(scoring::kHeadDistanceNames, s.head_scoring.distance))}}}};
   json methods = json::array();
   for (const MethodRun& m : run.methods) {
     const scoring::Summary& u = m.summary;
@@ -469,7 +485,7 @@ std::string ReportJson(const RunResult& run) {
                        {"recall", u.recall}, {"precision", u.precision}, {"f1", u.f1},
                        {"stages", StagesJson(m)},
                        {"tracking", TrackingJson(m, s.scoring.tracking_radius_m, s.world.robot)},
-                       {"heads", m.heads ? scoring::HeadScoreJson(m.head_score, 50) : json(nullptr)},
+                       {"heads", m.heads ? HeadsJson(m) : json(nullptr)},
                        {"position_error_m",
                         {{"mean", u.mean_error_m}, {"median", u.median_error_m},
                          {"rmse", u.rmse_m}, {"p95", u.p95_error_m}}}});
@@ -699,12 +715,18 @@ std::string SummaryTable(const RunResult& run) {
   for (const MethodRun& m : run.methods) {
     if (!m.heads) continue;
     const scoring::HeadCurve& h = m.head_score.all;
-    o << Format("%-20s heads within %.2f m: %d heads, %d TP, %d FP; AP %s; ", m.name.c_str(),
-                m.head_score.match_radius_m, h.labels, h.true_positives, h.false_positives,
+    o << Format("%-20s heads within %.2f m%s: %d heads, %d TP, %d FP; AP %s; ", m.name.c_str(),
+                m.head_score.match_radius_m, m.head_score.distance == scoring::HeadDistance::kBox ? " (box)" : "", h.labels, h.true_positives, h.false_positives,
                 h.ap ? Format("%.3f", *h.ap).c_str() : "none");
     o << (h.eer.point ? Format("EER %.1f%% at score %.3f", 100 * h.eer.point->rate, h.eer.point->score_threshold)
-                      : "no EER: " + h.eer.why_none)
-      << "\n";
+                      : "no EER: " + h.eer.why_none);
+    if (m.head_score_other) {
+      const scoring::HeadCurve& b = m.head_score_other->all;
+      o << Format("; %s reading: %d TP, AP %s, ", std::string(config::NameOf(scoring::kHeadDistanceNames, m.head_score_other->distance)).c_str(),
+                  b.true_positives, b.ap ? Format("%.3f", *b.ap).c_str() : "none")
+        << (b.eer.point ? Format("EER %.1f%%", 100 * b.eer.point->rate) : "no EER");
+    }
+    o << "\n";
     std::string poses;
     for (const scoring::HeadGroupScore& g : m.head_score.by_pose)
       poses += Format(" %s %s (%d)", g.name.empty() ? "-" : g.name.c_str(),

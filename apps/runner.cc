@@ -300,7 +300,17 @@ void Summarise(const InvalidTally& invalid, std::vector<crowds::GroupEvent> grou
       stage.any_class_summary = scoring::Summarise(stage.any_class);
       stage.same_class_summary = scoring::Summarise(stage.same_class);
     }
-    if (m.heads) m.head_score = scoring::ScoreHeads(m.head_detections, m.head_labels);
+    if (m.heads) {
+      const scoring::HeadScoreConfig& config = run->scenario.head_scoring;
+      m.head_score = scoring::ScoreHeads(m.head_detections, m.head_labels, config);
+      if (std::any_of(m.head_detections.begin(), m.head_detections.end(),
+                      [](const scoring::HeadDetection& d) { return d.box_W.has_value(); })) {
+        scoring::HeadScoreConfig other = config;
+        other.distance = config.distance == scoring::HeadDistance::kBox ? scoring::HeadDistance::kCentre
+                                                                        : scoring::HeadDistance::kBox;
+        m.head_score_other = scoring::ScoreHeads(m.head_detections, m.head_labels, other);
+      }
+    }
     if (m.tracked) {
       const double radius_m = run->scenario.scoring.tracking_radius_m;
       m.clear_mot = scoring::ClearMot(m.tracking_frames, radius_m);

@@ -81,6 +81,9 @@ struct MethodRun {
   std::vector<scoring::HeadDetection> head_detections;  ///< All frames'.
   std::vector<scoring::HeadLabel> head_labels;
   scoring::HeadScore head_score;
+  /// The same under the other reading of the 0.15 m (scoring.heads.distance's other value), when
+  /// some detection carries a head box: the two readings side by side in every run.
+  std::optional<scoring::HeadScore> head_score_other;
 };
 
 /// Milliseconds per frame of each stage, in frame order.

@@ -452,6 +452,8 @@ void SerializeScenario(Archive& a, Scenario* sc, Read* r) {
     sc->scoring.Serialize(s);
     config::VisitStruct(s, {"groups", "seed 000's group measures: their population"},
                         &sc->group_scoring);
+    config::VisitStruct(s, {"heads", "seed 002's head match: its radius and what it is measured from"},
+                        &sc->head_scoring);
   });
   a.VisitSection({"outputs", "what a run writes"}, [sc](Archive& o) {
     o.Visit({"save_frames", "per-frame pictures (as --save-frames)"}, &sc->save_frames);

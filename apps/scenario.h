@@ -18,6 +18,7 @@
 #include "render/depth_sensor.h"
 #include "render/frame_source.h"
 #include "scoring/crowd_score.h"
+#include "scoring/head_score.h"
 #include "scoring/score.h"
 #include "sim/world.h"
 
@@ -64,6 +65,8 @@ struct Scenario {
   scoring::ScoringConfig scoring;
   /// Seed 000's group measures (scoring.groups); range_m is set by CrowdScoring().
   scoring::CrowdScoringConfig group_scoring;
+  /// Seed 002's head match (scoring.heads), for the methods that estimate heads.
+  scoring::HeadScoreConfig head_scoring;
   bool save_frames = false;
   bool visibility = true;
   Randomisation randomise;

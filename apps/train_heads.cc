@@ -1,20 +1,15 @@
 #include "apps/train_heads.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <limits>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "apps/dataset_heads.h"
 #include "apps/dataset_reader.h"
-#include "apps/head_plot.h"
-#include "apps/pictures.h"
 #include "apps/train.h"
 #include "common/error.h"
-#include "common/files.h"
 #include "common/format.h"
 #include "common/interrupt.h"
 #include "common/stats.h"
@@ -29,50 +24,8 @@ namespace fs = std::filesystem;
 namespace hd = perception::head_detector;
 using nlohmann::ordered_json;
 
-// The camera-frame cloud of a 16-bit depth PNG (millimetres, 0 = no depth).
-pcl::PointCloud<pcl::PointXYZ> CloudOf(const DatasetImage& d) {
-  const cv::Mat mm = cv::imread(d.depth.string(), cv::IMREAD_UNCHANGED);
-  CB_CHECK(!mm.empty() && mm.type() == CV_16U, "cannot read " << d.depth.string() << " as 16-bit depth (the dataset is incomplete)");
-  CB_CHECK(mm.cols == d.width_px && mm.rows == d.height_px,
-           d.depth.string() << ": " << mm.cols << " x " << mm.rows << " px where the labels say " << d.width_px << " x "
-                            << d.height_px);
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  const render::Intrinsics& k = d.intrinsics;
-  for (int v = 0; v < mm.rows; ++v)
-    for (int u = 0; u < mm.cols; ++u) {
-      const uint16_t z_mm = mm.at<uint16_t>(v, u);
-      if (z_mm == 0) continue;
-      const double z = z_mm * 1e-3;
-      cloud.push_back(pcl::PointXYZ(static_cast<float>((u - k.cx) / k.fx * z), static_cast<float>((v - k.cy) / k.fy * z),
-                                    static_cast<float>(z)));
-    }
-  return cloud;
-}
-
-// An image's heads: those of objects seen enough (taught and scored) and the others.
-struct ImageHeads {
-  std::vector<Eigen::Vector3d> counted_C, other_C;
-  std::vector<const DatasetHead*> counted;
-  std::vector<double> counted_visibility;
-};
-ImageHeads HeadsOf(const DatasetImage& d, double min_visibility) {
-  ImageHeads h;
-  for (const DatasetObject& o : d.objects)
-    for (const DatasetHead& head : o.heads) {
-      const bool counted = head.in_image && o.visibility >= min_visibility;
-      (counted ? h.counted_C : h.other_C).push_back(head.head_C);
-      if (counted) h.counted.push_back(&head), h.counted_visibility.push_back(o.visibility);
-    }
-  return h;
-}
-
-bool Near(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& heads, double r_m) {
-  return std::any_of(heads.begin(), heads.end(), [&](const Eigen::Vector3d& h) { return (h - p).norm() <= r_m; });
-}
-
 // Refuses what must not be replaced: anything but a head_vfh_svm model (or one, without --force).
 fs::path PrepareOutput(const HeadTrainCommand& c) {
-  std::error_code ec;
   CheckModelOut(
       c.out, c.force,
       [](const fs::path& p) {
@@ -82,36 +35,8 @@ fs::path PrepareOutput(const HeadTrainCommand& c) {
         return first == hd::kModelHeader;
       },
       "head_vfh_svm model");
-  fs::path dir = c.out;
-  dir += ".training";
-  if (fs::exists(fs::symlink_status(dir, ec))) {
-    CB_CHECK(fs::is_directory(fs::symlink_status(dir, ec)), dir.string() << " exists and is not a training folder");
-    for (const auto& e : fs::directory_iterator(dir)) {
-      const std::string n = e.path().filename().string();
-      CB_CHECK(n == "report.json" || n == "report.md" || n == "heads.png",
-               dir.string() << " holds " << n << ", which training did not write: the folder is not used");
-    }
-  }
+  const fs::path dir = TrainingFolder(c.out, {"report.json", "report.md", "heads.png"});
   return dir;  // made when the report is written: a training stopped before leaves nothing
-}
-
-void Progress(const HeadTrainCommand& c, const char* what, size_t done, size_t total) {
-  if (c.progress) std::fprintf(stderr, "\r%s %zu/%zu", what, done, total);
-  if (done == total && c.progress) std::fputc('\n', stderr);
-  if (done == total && !c.progress) std::fprintf(stderr, "%s: %zu images\n", what, total);
-}
-
-// At most `most` samples: every head candidate, and every k-th other one (k as small as fits).
-std::vector<hd::LabelledDescriptor> Capped(std::vector<hd::LabelledDescriptor> all, int most, int positives) {
-  const int others = static_cast<int>(all.size()) - positives;
-  const int room = std::max(most - positives, 1);
-  if (others <= room) return all;
-  const int step = (others + room - 1) / room;
-  std::vector<hd::LabelledDescriptor> kept;
-  int seen = 0;
-  for (hd::LabelledDescriptor& d : all)
-    if (d.label > 0 || seen++ % step == 0) kept.push_back(std::move(d));
-  return kept;
 }
 
 struct Samples {
@@ -128,18 +53,18 @@ Samples CutSamples(const std::vector<DatasetImage>& images, const HeadTrainComma
     s.heads += static_cast<int>(heads.counted_C.size());
     Stopwatch sw;
     const hd::Extraction ex =
-        hd::ExtractHeadCandidates(CloudOf(d), perception::ground_plane::UpInCamera(d.X_FC), c.extraction);
+        hd::ExtractHeadCandidates(DepthPointsOf(d), perception::ground_plane::UpInCamera(d.X_FC), c.extraction);
     ms->push_back(sw.Lap());
     for (const hd::HeadCandidate& k : ex.candidates) {
-      if (Near(k.head_C, heads.counted_C, scoring::kHeadMatchRadius_m)) {
+      if (NearAny(k.head_C, heads.counted_C, scoring::kHeadMatchRadius_m)) {
         s.all.push_back({k.vfh, +1, k.head_C});
-      } else if (Near(k.head_C, heads.other_C, scoring::kHeadMatchRadius_m)) {
+      } else if (NearAny(k.head_C, heads.other_C, scoring::kHeadMatchRadius_m)) {
         ++s.left_out;  // a hardly seen head: neither taught as one nor as clutter
       } else {
         s.all.push_back({k.vfh, -1, k.head_C});
       }
     }
-    Progress(c, "candidates (train)", i + 1, images.size());
+    ShowProgress(c.progress, "candidates (train)", i + 1, images.size());
   }
   return s;
 }
@@ -155,23 +80,19 @@ scoring::HeadScore ScoreVal(const std::vector<DatasetImage>& images, const hd::H
     const DatasetImage& d = images[i];
     Stopwatch sw;
     const hd::Extraction ex =
-        hd::ExtractHeadCandidates(CloudOf(d), perception::ground_plane::UpInCamera(d.X_FC), c.extraction);
+        hd::ExtractHeadCandidates(DepthPointsOf(d), perception::ground_plane::UpInCamera(d.X_FC), c.extraction);
     ms->push_back(sw.Lap());
     for (const hd::ScoredHead& h : hd::MergeHeads(hd::ScoreHeads(ex.candidates, svm)))
       found.push_back({static_cast<int>(i), h.candidate.head_C, h.score});
-    const ImageHeads heads = HeadsOf(d, c.min_visibility);
-    for (size_t k = 0; k < heads.counted.size(); ++k) {
-      const DatasetHead& h = *heads.counted[k];
-      labels.push_back({static_cast<int>(i), h.head_C, h.pose, h.head_C.norm(), heads.counted_visibility[k],
-                        std::numeric_limits<double>::quiet_NaN(), false});
+    for (const scoring::HeadLabel& l : HeadLabelsOf(static_cast<int>(i), d, c.min_visibility)) {
+      labels.push_back(l);
+      if (l.ignore) continue;
       ++counted;
-      reachable += std::any_of(ex.candidates.begin(), ex.candidates.end(), [&](const hd::HeadCandidate& k2) {
-        return (k2.head_C - h.head_C).norm() <= scoring::kHeadMatchRadius_m;
+      reachable += std::any_of(ex.candidates.begin(), ex.candidates.end(), [&](const hd::HeadCandidate& k) {
+        return (k.head_C - l.head_W).norm() <= scoring::kHeadMatchRadius_m;
       });
     }
-    for (const Eigen::Vector3d& h : heads.other_C)
-      labels.push_back({static_cast<int>(i), h, "", h.norm(), -1, std::numeric_limits<double>::quiet_NaN(), true});
-    Progress(c, "val", i + 1, images.size());
+    ShowProgress(c.progress, "val", i + 1, images.size());
   }
   *candidate_recall = counted ? double(reachable) / counted : 0.0;
   return scoring::ScoreHeads(found, labels);
@@ -204,50 +125,28 @@ std::string ReportMarkdown(const HeadTrainCommand& c, const HeadTrainSummary& s)
 }
 
 void WriteReport(const HeadTrainCommand& c, const fs::path& dir, const HeadTrainSummary& s) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  CB_CHECK(!ec, "cannot create " << dir.string() << ": " << ec.message());
-  const ordered_json j = {{"command", c.command},
-                          {"model", c.out.string()},
-                          {"detector", hd::kModelName},
-                          {"dataset", c.dataset.string()},
-                          {"camera", c.camera},
-                          {"train_images", s.train_images},
-                          {"val_images", s.val_images},
-                          {"train_heads", s.train_heads},
-                          {"positives", s.positives},
-                          {"negatives", s.negatives},
-                          {"negatives_taught", s.negatives_taught},
-                          {"left_out", s.left_out},
-                          {"C", s.C},
-                          {"gamma", s.gamma},
-                          {"k_fold", c.svm.k_fold},
-                          {"support_vectors", s.support_vectors},
-                          {"training_s", s.training_s},
-                          {"extraction_ms_median", s.extraction_ms_median},
-                          {"val_candidate_recall", s.candidate_recall},
-                          {"val", scoring::HeadScoreJson(s.val, 50)}};
-  WriteFileAtomic(dir / "report.json", j.dump(2) + "\n");
-  WriteFileAtomic(dir / "report.md", ReportMarkdown(c, s));
-  WritePng(dir / "heads.png", DrawHeadCurve("head_vfh_svm on " + c.dataset.filename().string() + " (val)", s.val));
+  const TrainingReport r{c.command, hd::kModelName, c.camera, c.out, c.dataset, s.train_images, s.val_images, s.train_heads};
+  const ordered_json fields = {{"positives", s.positives},
+                               {"negatives", s.negatives},
+                               {"negatives_taught", s.negatives_taught},
+                               {"left_out", s.left_out},
+                               {"C", s.C},
+                               {"gamma", s.gamma},
+                               {"k_fold", c.svm.k_fold},
+                               {"support_vectors", s.support_vectors},
+                               {"training_s", s.training_s},
+                               {"extraction_ms_median", s.extraction_ms_median},
+                               {"val_candidate_recall", s.candidate_recall}};
+  WriteTrainingReport(dir, r, fields, ReportMarkdown(c, s), s.val);
 }
 
 }  // namespace
 
 HeadTrainSummary RunHeadTraining(const HeadTrainCommand& command) {
   HeadTrainCommand c = command;
-  if (c.camera.empty()) {
-    const std::vector<std::string> cameras = DatasetCameras(c.dataset);
-    CB_CHECK(cameras.size() == 1, c.dataset.string() << ": " << (cameras.empty() ? "no COCO files in coco/" : "several cameras: choose one with --camera"));
-    c.camera = cameras[0];
-  }
-  std::vector<DatasetImage> train = ReadDatasetSplit(c.dataset, c.camera, "train");
-  std::vector<DatasetImage> val = ReadDatasetSplit(c.dataset, c.camera, "val");
-  CB_CHECK(!train.empty(), c.dataset.string() << ": the train split of camera " << c.camera << " is empty");
-  CB_CHECK(!val.empty(), c.dataset.string() << ": the val split of camera " << c.camera
-                                            << " is empty: the model is scored on it (export with --split giving val a share)");
-  if (c.max_train_samples > 0 && static_cast<int>(train.size()) > c.max_train_samples) train.resize(c.max_train_samples);
-  if (c.max_val_samples > 0 && static_cast<int>(val.size()) > c.max_val_samples) val.resize(c.max_val_samples);
+  TrainingSplits splits = ReadTrainingSplits(c.dataset, &c.camera, c.max_train_samples, c.max_val_samples);
+  const std::vector<DatasetImage>& train = splits.train;
+  const std::vector<DatasetImage>& val = splits.val;
   const fs::path dir = PrepareOutput(c);
 
   HeadTrainSummary s;
@@ -264,7 +163,7 @@ HeadTrainSummary RunHeadTraining(const HeadTrainCommand& command) {
            c.dataset.string() << ": the train split gives " << s.positives << " head and " << s.negatives
                               << " other candidates; " << c.svm.k_fold
                               << "-fold cross-validation needs that many of each (export more frames, or people in view)");
-  const std::vector<hd::LabelledDescriptor> taught = Capped(samples.all, c.max_samples, s.positives);
+  const std::vector<hd::LabelledDescriptor> taught = CappedSamples(samples.all, c.max_samples, s.positives);
   s.negatives_taught = static_cast<int>(taught.size()) - s.positives;
   std::fprintf(stderr, "training the SVM on %d head and %d other candidates (C and gamma on at most %d)\n",
                s.positives, s.negatives_taught, c.svm.max_search_samples);

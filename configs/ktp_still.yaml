@@ -44,5 +44,6 @@ agents:
   - {id: 11, path_m: [[5.5, 4.5], [4.3, 0.0], [7.0, 0.0], [7.0, 4.5]], speed_mps: 1.3, start_time_s: 35.5}
   - {id: 12, path_m: [[5.0, 4.5], [4.3, 0.7], [8.3, 0.7], [8.3, 4.5]], speed_mps: 1.2, start_time_s: 36.5}
 perception:
-  methods: [head_vfh_svm, euclidean_clusters]
+  methods: [head_vfh_svm, pcl_people, euclidean_clusters]
   head_vfh_svm: {model_path: models/head_vfh_svm.yml}   # bash scripts/train_models.sh runs/train_models head_vfh_svm
+  pcl_people: {model_path: models/pcl_people_hog.yaml}  # bash scripts/train_models.sh runs/train_models pcl_people

@@ -52,5 +52,6 @@ agents:
   - {id: 16, path_m: [[1.8, -0.2], [4.6, -0.2]], end: bounce, speed_mps: 1.1, pose: carrying_bag}
   - {id: 17, path_m: [[1.5, 3.8], [8.5, 3.8]], end: bounce, speed_mps: 3.0, pose: running}
 perception:
-  methods: [head_vfh_svm, euclidean_clusters]
+  methods: [head_vfh_svm, pcl_people, euclidean_clusters]
   head_vfh_svm: {model_path: models/head_vfh_svm.yml}   # bash scripts/train_models.sh runs/train_models head_vfh_svm
+  pcl_people: {model_path: models/pcl_people_hog.yaml}  # bash scripts/train_models.sh runs/train_models pcl_people

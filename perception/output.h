@@ -8,6 +8,7 @@
 // when the output came from another method. This header never names them.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <any>
 #include <map>
 #include <optional>
@@ -17,6 +18,16 @@
 #include "perception/group_change.h"
 
 namespace crowdbench::perception {
+
+/// A box in the world frame: its centre and axes (X_WB) and its half sides along them (m).
+struct OrientedBox {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d half_m{0, 0, 0};
+  /// Distance (m) from `p_W` to the box: 0 inside it.
+  double DistanceTo(const Eigen::Vector3d& p_W) const {
+    return ((X_WB.inverse() * p_W).cwiseAbs() - half_m).cwiseMax(0.0).norm();
+  }
+};
 
 struct Detection {
   Eigen::Vector2d p_W{0, 0};              ///< Position on the floor, world frame (m).
@@ -32,6 +43,8 @@ struct Detection {
   /// Centroid depth along the optical axis (m), for detectors that estimate it (seed 001).
   std::optional<double> depth_m;
   std::optional<Eigen::Vector3d> head_W;  ///< Head centre, world frame (m), for head detectors (seed 002).
+  /// The detected head's bounding box, for head detectors that cut one (seed 002's head section).
+  std::optional<OrientedBox> head_box_W;
   /// Track id, for methods that track (≥ 1).
   std::optional<int> track_id;
 };

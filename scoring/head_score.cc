@@ -148,8 +148,21 @@ nlohmann::json GroupsJson(const std::vector<HeadGroupScore>& groups, const char*
 
 }  // namespace
 
+double HeadDistanceTo(const HeadDetection& d, const Eigen::Vector3d& head_W, HeadDistance distance) {
+  if (distance == HeadDistance::kBox && d.box_W) return d.box_W->DistanceTo(head_W);
+  return (d.head_W - head_W).norm();
+}
+
+void HeadScoreConfig::Serialize(config::Archive& a) {
+  a.Visit({"match_radius_m", "seed 002: farthest a head detection may lie from a true head (Sec. IV: 0.15 m)"},
+          &match_radius_m, config::OpenClosed(0, 1));
+  config::VisitEnum<HeadDistance>(
+      a, {"distance", "what the radius is measured from: centre (the head estimate) or box (the detected head's box, the paper's words)"},
+      &distance, kHeadDistanceNames);
+}
+
 std::vector<HeadMatch> MatchHeads(const std::vector<HeadDetection>& detections,
-                                  const std::vector<HeadLabel>& labels, double radius_m) {
+                                  const std::vector<HeadLabel>& labels, double radius_m, HeadDistance distance) {
   std::unordered_map<int, std::vector<int>> labels_of_frame;
   for (size_t j = 0; j < labels.size(); ++j) labels_of_frame[labels[j].frame].push_back(static_cast<int>(j));
   std::vector<HeadMatch> matches(detections.size());
@@ -161,7 +174,7 @@ std::vector<HeadMatch> MatchHeads(const std::vector<HeadDetection>& detections,
     int best = -1;
     for (int j : it->second) {
       if (taken[j]) continue;  // used up; ignored heads never are
-      const double d_m = (detections[i].head_W - labels[j].head_W).norm();
+      const double d_m = HeadDistanceTo(detections[i], labels[j].head_W, distance);
       if (d_m < best_m) best_m = d_m, best = j;
     }
     // Sec. IV: "not apart more than 0.15 m" — the radius itself still matches.
@@ -178,9 +191,10 @@ std::vector<HeadMatch> MatchHeads(const std::vector<HeadDetection>& detections,
 
 HeadScore ScoreHeads(const std::vector<HeadDetection>& detections, const std::vector<HeadLabel>& labels,
                      const HeadScoreConfig& config) {
-  Scored s{detections, labels, ScoreOrder(detections), MatchHeads(detections, labels, config.match_radius_m), {}};
+  Scored s{detections, labels, ScoreOrder(detections), MatchHeads(detections, labels, config.match_radius_m, config.distance), {}};
   HeadScore r;
   r.match_radius_m = config.match_radius_m;
+  r.distance = config.distance;
   for (const HeadLabel& l : labels) r.ignored_labels += l.ignore ? 1 : 0;
   r.all = CurveOf(detections, s.order, s.matches, labels, [](const HeadLabel&) { return true; });
   s.overall_eer = r.all.eer;
@@ -222,7 +236,7 @@ std::vector<HeadLabel> HeadLabelsOf(int frame, const std::vector<sim::AgentTruth
 std::vector<HeadDetection> HeadDetectionsOf(int frame, const std::vector<perception::Detection>& detections) {
   std::vector<HeadDetection> heads;
   for (const perception::Detection& d : detections)
-    if (d.head_W) heads.push_back({frame, *d.head_W, d.score});
+    if (d.head_W) heads.push_back({frame, *d.head_W, d.score, d.head_box_W});
   return heads;
 }
 
@@ -239,6 +253,7 @@ nlohmann::json HeadScoreJson(const HeadScore& score, int curve_points) {
   }
   const int kept = c.true_positives + c.false_positives;
   return {{"match_radius_m", score.match_radius_m},
+          {"distance", std::string(config::NameOf(kHeadDistanceNames, score.distance))},
           {"heads", c.labels},
           {"ignored_heads", score.ignored_labels},
           {"tp", c.true_positives},

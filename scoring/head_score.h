@@ -11,8 +11,11 @@
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
+#include "common/config.h"
 #include "perception/output.h"
 #include "scoring/score.h"
 #include "sim/ground_truth.h"
@@ -22,12 +25,29 @@ namespace crowdbench::scoring {
 /// Seed 002's radius: "nearly half width of a human head" (Sec. IV).
 inline constexpr double kHeadMatchRadius_m = 0.15;
 
+/// What the 0.15 m is measured from. Sec. IV: "ground truth position of head and the detected
+/// bounding box are not apart more than 0.15 m".
+enum class HeadDistance {
+  /// From the method's head estimate (Detection::head_W): the point the method gives for the
+  /// head. The default; the stricter reading.
+  kCentre,
+  /// From the detected head's bounding box (Detection::head_box_W): 0 when the true head centre
+  /// is inside it. The paper's words; a detection without a box is measured from its estimate.
+  kBox,
+};
+inline constexpr std::pair<std::string_view, HeadDistance> kHeadDistanceNames[] = {
+    {"centre", HeadDistance::kCentre}, {"box", HeadDistance::kBox}};
+
 /// A method's head estimate in one frame, world frame.
 struct HeadDetection {
   int frame = 0;
   Eigen::Vector3d head_W{0, 0, 0};
   double score = 0;  ///< Higher: more confident. NaN sorts last.
+  std::optional<perception::OrientedBox> box_W = std::nullopt;  ///< The detected head's box, when the method cuts one.
 };
+
+/// The distance `distance` measures from `d` to the head centre `head_W`.
+double HeadDistanceTo(const HeadDetection& d, const Eigen::Vector3d& head_W, HeadDistance distance);
 
 /// A true head in one frame, with the attributes recall is broken down by.
 struct HeadLabel {
@@ -48,7 +68,7 @@ enum class HeadOutcome { kTruePositive, kFalsePositive, kIgnored };
 struct HeadMatch {
   HeadOutcome outcome = HeadOutcome::kFalsePositive;
   int label = -1;       ///< Index into the labels (TP and ignored); −1 for a FP.
-  double error_m = 0;   ///< 3D distance to that label's head.
+  double error_m = 0;   ///< The distance (HeadDistance) to that label's head.
 };
 
 /// The match rule (Sec. IV), one entry per detection in input order. Detections are taken by
@@ -58,7 +78,8 @@ struct HeadMatch {
 /// TP and is used up, an ignored one makes it kIgnored; no head in reach: FP.
 std::vector<HeadMatch> MatchHeads(const std::vector<HeadDetection>& detections,
                                   const std::vector<HeadLabel>& labels,
-                                  double radius_m = kHeadMatchRadius_m);
+                                  double radius_m = kHeadMatchRadius_m,
+                                  HeadDistance distance = HeadDistance::kCentre);
 
 /// The curve after each counted detection (ignored ones are no points), by descending score.
 struct HeadCurvePoint {
@@ -111,13 +132,17 @@ struct HeadGroupScore {
 /// cannot exceed 1); a value below e0 (or NaN, or visibility −1: unknown) is in no band.
 struct HeadScoreConfig {
   double match_radius_m = kHeadMatchRadius_m;
+  HeadDistance distance = HeadDistance::kCentre;
   std::vector<double> distance_edges_m = {0, 2, 4, 6};
   std::vector<double> visibility_edges = {0, 0.25, 0.5, 0.75};
   std::vector<double> density_edges_ppm2 = {0, 0.5, 1, 2};
+  /// scoring.heads: the radius and what it is measured from (the bands are fixed).
+  void Serialize(config::Archive& a);
 };
 
 struct HeadScore {
   double match_radius_m = kHeadMatchRadius_m;
+  HeadDistance distance = HeadDistance::kCentre;
   int ignored_labels = 0;
   HeadCurve all;
   std::vector<HeadGroupScore> by_pose;  ///< Poses in alphabetical order ("" first, if any).

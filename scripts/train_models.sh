@@ -8,6 +8,8 @@
 #   head_vfh_svm  seed 002's head classifier (VFH + RBF SVM): models/head_vfh_svm.yml from the
 #                 KTP-like and the poses scenes, seeds 1..3 (about 6 min), then scored by runs
 #                 of each scene at seed 101, which no training image came from (docs/head_detector.md).
+#   pcl_people    its peer, PCL's people detector (HOG + linear SVM): models/pcl_people_hog.yaml
+#                 from the same export (about 5 min), then the same runs (docs/pcl_people.md).
 # Steps:
 #   1. export the hospital corridor, the station at rush hour and the density ramp, seeds 1..8,
 #      60 samples each (every 5th frame): 1440 images, split 0.8:0.1:0.1 by scenario and seed
@@ -30,20 +32,20 @@ cb=./build/crowdbench
 case "$detector" in
   aid_net) epochs=${CROWDBENCH_TRAIN_EPOCHS:-20} ;;
   proposal_net) epochs=${CROWDBENCH_TRAIN_EPOCHS:-4} ;;
-  head_vfh_svm) ;;
-  *) echo "train_models.sh: DETECTOR is aid_net, proposal_net or head_vfh_svm, not $detector" >&2; exit 1 ;;
+  head_vfh_svm) model=models/head_vfh_svm.yml ;;
+  pcl_people) model=models/pcl_people_hog.yaml ;;
+  *) echo "train_models.sh: DETECTOR is aid_net, proposal_net, head_vfh_svm or pcl_people, not $detector" >&2; exit 1 ;;
 esac
 mkdir -p "$work" models
-if [ "$detector" = head_vfh_svm ]; then
+if [ "$detector" = head_vfh_svm ] || [ "$detector" = pcl_people ]; then
   scenes=(configs/ktp_still.yaml configs/ktp_translation.yaml configs/ktp_rotation.yaml configs/ktp_arc.yaml
           configs/poses.yaml)
   # Every 24th frame of each scene and seed (60 samples), split by sequence 0.8:0.2 (train, val).
   [ -d "$work/heads_dataset" ] ||
     "$cb" export "${scenes[@]}" --seeds 1..3 --frames-per-scenario 60 --every 24 --jobs 2 --split 0.8:0.2:0 \
       --formats coco --out "$work/heads_dataset"
-  model=models/head_vfh_svm.yml
   if [ ! -f "$model" ] || [ -n "${CROWDBENCH_FORCE:-}" ]; then
-    "$cb" train "$work/heads_dataset" --detector head_vfh_svm --out "$model" ${CROWDBENCH_FORCE:+--force}
+    "$cb" train "$work/heads_dataset" --detector "$detector" --out "$model" ${CROWDBENCH_FORCE:+--force}
   fi
   # Each scene at a seed no training image came from: report.json's "heads", METHOD_heads.png.
   for scene in "${scenes[@]}"; do

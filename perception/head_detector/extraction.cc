@@ -386,6 +386,8 @@ std::vector<HeadCandidate> Describe(const std::vector<SlicedSection>& sections, 
       const SlicedSection& s = sections[i];
       HeadCandidate h;
       const Cloud points = SectionCloud(above, s.section, p_L, &h.floor_box_L);
+      for (const Eigen::Vector3d& p : s.section.p_A) h.box_A.extend(p);
+      h.X_CA = Eigen::Isometry3d(Eigen::Matrix3d(R_LC.transpose())) * s.section.X_AL.inverse();
       const auto vfh = ComputeVfh(points, config.normal_radius_m);
       if (!vfh) continue;
       h.vfh = *vfh;

@@ -143,6 +143,11 @@ struct HeadCandidate {
   double tilt_deg = 0;              ///< Angle between axis_C and the vertical.
   /// The section's bounding box projected on the floor: x, y of L (m), for the merge (III-F).
   Eigen::AlignedBox2d floor_box_L;
+  /// The section's bounding box in its own frame A after the last alignment (x across the
+  /// view, z along its principal axis: the box the last crops cut, Sec. III-E), the paper's
+  /// "detected bounding box" (Sec. IV); X_CA places A in the camera frame.
+  Eigen::AlignedBox3d box_A;
+  Eigen::Isometry3d X_CA = Eigen::Isometry3d::Identity();
   Descriptor vfh{};
   int cluster = 0;  ///< Index of its Euclidean cluster in this frame.
   int slice = 0;    ///< Index of its slice in that cluster, left to right.

@@ -48,6 +48,13 @@ Detection ToDetection(const ScoredHead& h, const Eigen::Isometry3d& X_WC,
   }
   d.score = h.score;
   d.points = h.candidate.sizes.head;
+  const HeadCandidate& k = h.candidate;
+  if (!k.box_A.isEmpty()) {
+    perception::OrientedBox box;
+    box.X_WB = X_WC * k.X_CA * Eigen::Translation3d(k.box_A.center());
+    box.half_m = k.box_A.sizes() / 2;
+    d.head_box_W = box;
+  }
   return d;
 }
 

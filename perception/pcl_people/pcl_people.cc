@@ -94,6 +94,8 @@ void PclPeopleConfig::Serialize(config::Archive& a) {
   a.CheckLess("min_height_m", min_height_m, "max_height_m", max_height_m);
 }
 
+double ScoreOfConfidence(double confidence) { return 1.0 / (1.0 + std::exp(-confidence)); }
+
 MethodInfo Info() {
   return Describe<PclPeople, PclPeopleConfig>(
       kName,
@@ -228,17 +230,17 @@ PerceptionOutput PclPeople::Process(const render::SensorFrame& frame,
                                          project(c.getTCenter()));
     cluster.confidence = confidence;
     cluster.p_W = (frame.X_WC * bottom_C).head<2>();
+    cluster.head_W = frame.X_WC * Eigen::Vector3d(top_C + (bottom_C - top_C) / 16.0);
     cluster.height_m = c.getHeight();
     cluster.points = c.getNumberPoints();
-    if (!(confidence > config_.min_confidence)) continue;
-    if (!bottom_C.allFinite() || !top_C.allFinite()) continue;
+    if (!has_model_ || !bottom_C.allFinite() || !top_C.allFinite() || !std::isfinite(confidence)) continue;
     Detection d;
-    d.p_W = (frame.X_WC * bottom_C).head<2>();
-    d.height_m = c.getHeight();
-    d.head_W = frame.X_WC * Eigen::Vector3d(top_C + (bottom_C - top_C) / 16.0);
-    d.score = 1.0 / (1.0 + std::exp(-confidence));
-    d.points = c.getNumberPoints();
-    out.detections.push_back(d);
+    d.p_W = cluster.p_W;
+    d.height_m = cluster.height_m;
+    d.head_W = cluster.head_W;
+    d.score = ScoreOfConfidence(confidence);
+    d.points = cluster.points;
+    (confidence > config_.min_confidence ? out.detections : out.rejected).push_back(d);
   }
   out.extension = std::move(all);
   out.counts["people"] = static_cast<int>(out.detections.size());

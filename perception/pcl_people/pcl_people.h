@@ -30,6 +30,8 @@
 //   score    1 / (1 + e^−confidence) of getPersonConfidence() (the SVM's margin: 0.5 at its
 //            boundary; the default min_confidence −1.5 is a score of 0.18);
 //   points   the cluster's voxels.
+// Clusters at or below min_confidence go to PerceptionOutput::rejected, for the curve over the
+// score (with a model only).
 // Every person cluster, kept or not, with its HOG window and confidence: the extension
 // (PclPeopleOutput). Without a model file (model_path empty) the app runs with zero weights, so
 // the clusters are formed and counted, and health.why_nothing says that they are unclassified; a model_path that cannot be
@@ -55,6 +57,7 @@ struct PclCluster {
   PersonWindow window;
   double confidence = 0;  ///< getPersonConfidence() (a float in PCL); NaN without a model.
   Eigen::Vector2d p_W{0, 0};  ///< getTBottom(), world frame.
+  Eigen::Vector3d head_W{0, 0, 0};  ///< The head centre estimate (Detection::head_W, above).
   double height_m = 0;        ///< getHeight().
   int points = 0;
 };
@@ -74,6 +77,9 @@ struct PclPeopleConfig {
   double max_height_m = 2.3;
   void Serialize(config::Archive& a);
 };
+
+/// A detection's score from the SVM's confidence: 1 / (1 + e^−confidence).
+double ScoreOfConfidence(double confidence);
 
 /// The method's entry in the registry: "pcl_people".
 MethodInfo Info();

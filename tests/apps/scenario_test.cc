@@ -309,7 +309,7 @@ TEST(ScenarioTest, OtherRangesAndCrossChecks) {
   EXPECT_CONTAINS(ErrorOf("sensor: {model: kinect2}\n"),
                   "sensor.model: unknown value \"kinect2\" (allowed: kinect_v1, kinect_v2, ideal)");
   EXPECT_CONTAINS(ErrorOf("perception: {methods: [yolo]}\n"),
-                  "perception.methods[0]: unknown method \"yolo\" (allowed: euclidean_clusters, crowd_flow, hog, mobility_aids, head_vfh_svm)");
+                  "perception.methods[0]: unknown method \"yolo\" (allowed: euclidean_clusters, crowd_flow, hog, mobility_aids, head_vfh_svm, pcl_people)");
   EXPECT_CONTAINS(ErrorOf("perception:\n  crowd_flow: {flow: lucas_kanade}\n"),
                   "perception.crowd_flow.flow: unknown value \"lucas_kanade\" (allowed: dis, farneback)");
   EXPECT_CONTAINS(ErrorOf("perception:\n  crowd_flow: {step_px: 0}\n"),

@@ -19,6 +19,16 @@ extern char** environ;
 
 namespace crowdbench::testing {
 
+/// Whether the binaries run under AddressSanitizer (scripts/sanitize.sh, CI's third stage). A
+/// test whose point is what a training learns runs the same commands there with fewer steps and
+/// leaves that figure to the plain build (CI's first stage): the sanitizers check what the code
+/// does with memory, which a short training exercises as a long one does.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 struct ShellResult {
   int exit_code = -1;  ///< -1 when the shell did not exit normally
   std::string out;     ///< stdout (and stderr, where the command sends it there)

@@ -27,6 +27,7 @@ crowdbench::testing::ShellResult Crowdbench(const std::string& args) {
 }
 
 fs::path Scratch(const std::string& name) { return crowdbench::testing::ScratchPath("train_test", name); }
+using crowdbench::testing::kSanitized;
 using crowdbench::testing::ReadText;
 
 nlohmann::json ReadJson(const fs::path& p) {
@@ -36,10 +37,12 @@ nlohmann::json ReadJson(const fs::path& p) {
 
 // Sixteen seeds of the corridor, 8 frames each (every 8th): train 8 sequences (64 images), val 4,
 // test 4. Many seeds of few frames: the people and their aids differ from sample to sample.
+// Under the sanitizers, which check no learned figure (kSanitized), half the seeds.
 const fs::path& Dataset() {
   static const fs::path d = [] {
     const fs::path out = Scratch("tiny");
-    const auto r = Crowdbench("export tests/data/scenarios/aid_tiny.yaml --seeds 1..16 --frames-per-scenario 8 "
+    const auto r = Crowdbench(std::string("export tests/data/scenarios/aid_tiny.yaml --seeds ") +
+                              (kSanitized ? "1..8" : "1..16") + " --frames-per-scenario 8 "
                               "--every 8 --jobs 2 --split 0.5:0.25:0.25 --formats coco --out " + out.string());
     EXPECT_EQ(r.exit_code, 0) << r.out;
     return out;
@@ -48,8 +51,9 @@ const fs::path& Dataset() {
 }
 
 // The tiny training: half the shipped net's width, 480 steps of 4 images, one thread (the
-// weights depend on the thread count): about 80 s.
-const std::string kTiny = " --input-width 320 --channels 8 --epochs 30 --batch 4 --threads 1";
+// weights depend on the thread count): about 80 s. Under the sanitizers 3 epochs of 8 steps.
+const int kTinyEpochs = kSanitized ? 3 : 30;
+const std::string kTiny = " --input-width 320 --channels 8 --epochs " + std::to_string(kTinyEpochs) + " --batch 4 --threads 1";
 
 // A model trained on the tiny export with `args`.
 fs::path TrainOnTiny(const std::string& name, const std::string& args) {
@@ -74,8 +78,10 @@ TEST(Train, TheTinyDetectorLearnsFarAboveChance) {
   const double untrained = report["untrained"]["val_map"];
   const double trained = report["epochs"].back()["val_map"];
   EXPECT_LT(untrained, 0.02);
-  EXPECT_GE(trained, std::max(0.1, 10 * untrained)) << report["epochs"].dump();
-  EXPECT_EQ(report["epochs"].size(), 30u);
+  if (!kSanitized) {
+    EXPECT_GE(trained, std::max(0.1, 10 * untrained)) << report["epochs"].dump();
+  }
+  EXPECT_EQ(report["epochs"].size(), static_cast<size_t>(kTinyEpochs));
   EXPECT_TRUE(fs::exists(fs::path(TinyModel().string() + ".training") / "curves.png"));
   // The model carries what the tracker needs: a 6 × 6 confusion matrix, and R where at least 10
   // val detections matched a label of their class (the report counts them and says so).
@@ -90,8 +96,9 @@ TEST(Train, TheTinyDetectorLearnsFarAboveChance) {
 }
 
 // Seed 001's prior pipeline [ref. 18] on the same tiny export: depth-cluster proposals, each crop
-// classified by a network of 8 channels, 8 epochs of 64 crops, one thread.
-const std::string kTinyPrior = " --detector proposal_net --channels 8 --epochs 8 --threads 1";
+// classified by a network of 8 channels, 8 epochs of 64 crops, one thread (2 under the sanitizers).
+const std::string kTinyPrior =
+    std::string(" --detector proposal_net --channels 8 --epochs ") + (kSanitized ? "2" : "8") + " --threads 1";
 
 const fs::path& TinyPriorModel() {
   static const fs::path m = TrainOnTiny("tiny_prior.pt", kTinyPrior);
@@ -110,10 +117,12 @@ TEST(Train, TheTinyPriorPipelineLearnsFarAboveChance) {
   // class's own proposals first: a val mAP at least 0.15 above and twice the untrained one.
   const double untrained = report["untrained"]["val_map"];
   const double trained = report["epochs"].back()["val_map"];
-  EXPECT_GE(trained, std::max(untrained + 0.15, 2 * untrained)) << report["epochs"].dump();
-  // The prior pipeline's depth is the mean of the cluster's points: its true positives keep
-  // their depth within 0.5 m nearly always, so the distance AP at 0.5 m is close to the 2D AP.
-  EXPECT_GE(report["epochs"].back()["val_map_0.5m"].get<double>(), 0.8 * trained);
+  if (!kSanitized) {
+    EXPECT_GE(trained, std::max(untrained + 0.15, 2 * untrained)) << report["epochs"].dump();
+    // The prior pipeline's depth is the mean of the cluster's points: its true positives keep
+    // their depth within 0.5 m nearly always, so the distance AP at 0.5 m is close to the 2D AP.
+    EXPECT_GE(report["epochs"].back()["val_map_0.5m"].get<double>(), 0.8 * trained);
+  }
   EXPECT_GT(report["foreground_crops"].get<int>(), 0);
   // Its model file is a proposal_net model with what the tracker needs.
   EXPECT_EQ(perception::aid_net::ReadModelInfo(TinyPriorModel()).detector, "proposal_net");

@@ -41,6 +41,41 @@ TEST(HeadScore, TheRadiusIsThreeDimensionalAndInclusive) {
   EXPECT_EQ(MatchHeads(dets, heads, 0.1)[0].outcome, HeadOutcome::kFalsePositive);
 }
 
+TEST(HeadScore, TheBoxReadingMeasuresFromTheDetectedBox) {
+  // Sec. IV's words: the head and "the detected bounding box" not apart more than 0.15 m. A
+  // head section 0.25 × 0.25 × 0.35 m turned 90° about the vertical, its centre 0.20 m below
+  // the true head: the centre reading misses (0.20 m), the box reading finds the head inside
+  // the box (0 m); a head 0.30 m above the box's centre lies 0.30 − 0.175 = 0.125 m above its
+  // top: a TP for the box only; one 0.40 m beside it, 0.40 − 0.125 = 0.275 m out: a FP for both.
+  perception::OrientedBox box;
+  box.X_WB = Eigen::Translation3d(1, 2, 1.5) * Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitZ());
+  box.half_m = {0.125, 0.125, 0.175};
+  const Eigen::Vector3d c(1, 2, 1.5);
+  const std::vector<HeadLabel> heads = {Head(0, c + Eigen::Vector3d(0, 0, 0.1)), Head(1, c + Eigen::Vector3d(0, 0, 0.3)),
+                                        Head(2, c + Eigen::Vector3d(0.4, 0, 0))};
+  std::vector<HeadDetection> dets;
+  for (int f = 0; f < 3; ++f) dets.push_back({f, c - Eigen::Vector3d(0, 0, 0.1), 0.9, box});
+  const std::vector<HeadMatch> centre = MatchHeads(dets, heads, kHeadMatchRadius_m, HeadDistance::kCentre);
+  const std::vector<HeadMatch> boxed = MatchHeads(dets, heads, kHeadMatchRadius_m, HeadDistance::kBox);
+  EXPECT_EQ(centre[0].outcome, HeadOutcome::kFalsePositive);  // 0.20 m
+  EXPECT_EQ(boxed[0].outcome, HeadOutcome::kTruePositive);
+  EXPECT_EQ(boxed[0].error_m, 0.0);
+  EXPECT_EQ(centre[1].outcome, HeadOutcome::kFalsePositive);  // 0.40 m
+  EXPECT_EQ(boxed[1].outcome, HeadOutcome::kTruePositive);
+  EXPECT_NEAR(boxed[1].error_m, 0.125, 1e-12);
+  EXPECT_EQ(boxed[2].outcome, HeadOutcome::kFalsePositive);
+  EXPECT_NEAR(HeadDistanceTo(dets[2], heads[2].head_W, HeadDistance::kBox), 0.275, 1e-12);
+  // Without a box the box reading falls back on the estimate.
+  dets[0].box_W.reset();
+  EXPECT_EQ(MatchHeads(dets, heads, kHeadMatchRadius_m, HeadDistance::kBox)[0].outcome, HeadOutcome::kFalsePositive);
+  // ScoreHeads takes the reading from its config and says which it used.
+  HeadScoreConfig config;
+  config.distance = HeadDistance::kBox;
+  EXPECT_EQ(ScoreHeads(dets, heads, config).all.true_positives, 1);  // frame 1's
+  EXPECT_EQ(ScoreHeads(dets, heads, config).distance, HeadDistance::kBox);
+  EXPECT_EQ(ScoreHeads(dets, heads).all.true_positives, 0);
+}
+
 TEST(HeadScore, TheHigherScoreTakesTheHeadAndTheOtherIsAFalsePositive) {
   // One head; the 0.6 detection is nearer (0.05 m) but comes first in the input, the 0.9 one
   // (0.10 m) first by score: it takes the head, and the 0.6 one finds it used up: FP.

@@ -906,6 +906,16 @@ TEST(HeadDetectorTest, FindsPeopleInRooms) {
       EXPECT_LE(d.score, 1.0);
       EXPECT_NEAR(d.height_m, d.head_W->z(), 0.05);
       EXPECT_LT((d.p_W - d.head_W->head<2>()).norm(), 0.05);
+      // The head section's box (the paper's "detected bounding box", Sec. IV), in the frame of
+      // its last alignment, holds its centroid and is a head's, not the upper body's (0.9 m) or
+      // the person's: across the view at most the 0.25 m head crop plus a voxel (the alignment
+      // after the crop turns it a little), no side over 0.5 m (the 0.35 m crop, turned by up to
+      // ~30° by the last alignment, reaches 0.46 m).
+      ASSERT_TRUE(d.head_box_W.has_value());
+      EXPECT_LT(d.head_box_W->DistanceTo(*d.head_W), 1e-9);
+      EXPECT_LE(d.head_box_W->half_m.x(), 0.25 / 2 + 0.03);
+      EXPECT_LE(d.head_box_W->half_m.maxCoeff(), 0.25);
+      EXPECT_GT(d.head_box_W->half_m.minCoeff(), 0.0);
       false_alarms += !near_head[i];
     }
     detections += static_cast<int>(out.detections.size());
