@@ -16,8 +16,10 @@
 //                    [--epochs N] [--batch N] [--learning-rate R] [--seed N] [--threads N] [--class-balance B]
 //                    [--input-width PX] [--crop PX] [--channels N] [--max-train-samples N] [--force]
 //   crowdbench evaluate MODEL DATASET --out DIR [--split test] [--camera C] [--threads N] [--force]
-// Exit status: 0 done, 1 error (one line on stderr), 2 crowd-check ran and a check failed (one
-// line on stderr names them), 130 / 143 stopped by SIGINT / SIGTERM.
+//   crowdbench test SUITE [--out DIR] [--jobs N] [--junit FILE]
+// Exit status: 0 done, 1 error (one line on stderr), 2 crowd-check or test ran and a check
+// failed (crowd-check: one line on stderr names them; test: its table), 130 / 143 stopped by
+// SIGINT / SIGTERM.
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -36,6 +38,7 @@
 #include "apps/train.h"
 #include "apps/train_heads.h"
 #include "apps/train_pcl_people.h"
+#include "apps/suite.h"
 #include "apps/report.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
@@ -48,6 +51,7 @@
 #include "common/interrupt.h"
 
 namespace cb = crowdbench;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -539,6 +543,53 @@ int Run(const RunArgs& a, std::string* output) {
   return 0;
 }
 
+struct TestArgs {
+  std::string suite, out, junit;
+  int jobs = 1;
+};
+
+CLI::App* AddTest(CLI::App& app, TestArgs* a) {
+  CLI::App* t = app.add_subcommand(
+      "test", "Run a suite of scenarios with floors and ceilings on their reports; exit 2 when a check fails (docs/suites.md)");
+  t->add_option("suite", a->suite, "Suite file (YAML: cases of a scenario and its checks)")->required();
+  t->add_option("--out", a->out, "Folder of the cases' runs (default runs/test_<suite name>)");
+  t->add_option("--jobs", a->jobs, "Cases run at once (default 1)")->check(CLI::Range(1, 64));
+  t->add_option("--junit", a->junit, "Write JUnit XML there, for CI servers");
+  return t;
+}
+
+// A --junit path: a new file, or one an earlier `crowdbench test` wrote.
+void CheckJUnitOut(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(p, ec))) return;
+  CB_CHECK(fs::is_regular_file(p, ec), p.string() << " exists and is not a file: it is not replaced");
+  std::string head;
+  try {
+    head = cb::ReadFile(p, 1 << 30).substr(0, 200);
+  } catch (const cb::Error&) {
+  }
+  CB_CHECK(head.find("<!-- crowdbench test -->") != std::string::npos,
+           p.string() << " exists and is not a JUnit file of crowdbench test: it is not replaced");
+}
+
+int Test(const TestArgs& a, std::string* output) {
+  const cb::apps::Suite suite = cb::apps::LoadSuite(a.suite);
+  if (!a.junit.empty()) CheckJUnitOut(a.junit);
+  cb::apps::SuiteOptions o;
+  o.out = a.out.empty() ? "runs/test_" + cb::PortableFileName(suite.name) : a.out;
+  o.jobs = a.jobs;
+  o.binary = fs::read_symlink("/proc/self/exe");
+  (void)output;  // the cases that finished keep their runs: a stop does not leave "nothing written"
+  const cb::apps::SuiteResult r = cb::apps::RunSuite(suite, o);
+  std::cout << cb::apps::SuiteTable(r);
+  if (!a.junit.empty()) {
+    cb::WriteFileAtomic(a.junit, cb::apps::SuiteJUnit(r));
+    std::cout << "junit: " << a.junit << "\n";
+  }
+  std::cout << "runs: " << o.out.string() << "/ (each case's run folder and log)\n";
+  return r.failed_checks() > 0 ? 2 : 0;
+}
+
 /// The one line of a run stopped by SIGINT / SIGTERM; @returns its exit status.
 int ReportInterrupted(const cb::Interrupted& e, const std::string& output) {
   if (::isatty(STDERR_FILENO)) std::fputc('\n', stderr);  // past the progress bar
@@ -569,6 +620,7 @@ int main(int argc, char** argv) {
   ExportArgs export_args;
   TrainArgs train_args;
   cb::apps::EvaluateCommand evaluate_args;
+  TestArgs test_args;
   CLI::App* run = AddRun(app, &run_args);
   CLI::App* validate = AddValidate(app, &validate_path);
   CLI::App* gallery = AddGallery(app, &gallery_args);
@@ -580,6 +632,7 @@ int main(int argc, char** argv) {
   CLI::App* export_ = AddExport(app, &export_args);
   CLI::App* train = AddTrain(app, &train_args);
   CLI::App* evaluate = AddEvaluate(app, &evaluate_args);
+  CLI::App* test = AddTest(app, &test_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help
@@ -600,6 +653,7 @@ int main(int argc, char** argv) {
     if (*compare) return SensorCompare(compare_args, &output);
     if (*crowd_check) return CrowdCheck(crowd_check_args, &output);
     if (*run) return Run(run_args, &output);
+    if (*test) return Test(test_args, &output);
     if (*export_) return Export(export_args, CommandLine(argc, argv), &output);
     if (*train) return Train(train_args, CommandLine(argc, argv), &output);
     if (*evaluate) {
