@@ -526,6 +526,15 @@ std::string ReportJson(const RunResult& run) {
     const StageStats st = StatsOf(it->second);
     timing[stage] = {{"median_ms", st.median_ms}, {"mean_ms", st.mean_ms}, {"p90_ms", st.p90_ms}};
   }
+  // The whole frame: per frame the sum of the stages timed in every frame (a suite's speed floor).
+  std::vector<double> total_ms(static_cast<size_t>(std::max(run.frames, 0)), 0.0);
+  for (const auto& [stage, ms] : run.stage_ms)
+    if (ms.size() == total_ms.size())
+      for (size_t f = 0; f < ms.size(); ++f) total_ms[f] += ms[f];
+  if (!total_ms.empty()) {
+    const StageStats st = StatsOf(total_ms);
+    timing["total"] = {{"median_ms", st.median_ms}, {"mean_ms", st.mean_ms}, {"p90_ms", st.p90_ms}};
+  }
   double passes = 0;
   for (int p : run.visibility_passes) passes += p;
   const SensorShare share = SensorCostShare(run);

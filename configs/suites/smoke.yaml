@@ -9,6 +9,7 @@ cases:
       - methods.euclidean_clusters.recall >= 0.8
       - methods.euclidean_clusters.precision >= 0.8
       - timing.frames == 60
+      - timing.per_frame_ms.total.median_ms <= 1000   # a frame of the whole bench, generous for any machine
   - scenario: configs/ktp_still.yaml
     seed: 101
     frames: 300

@@ -85,12 +85,13 @@ TEST(SuiteRun, AFailingFloorExitsTwoAndTheJUnitFileSaysWhich) {
 
 TEST(SuiteRun, APassingSuiteExitsZeroWithTwoJobs) {
   const fs::path suite = WriteSuite("passing.yaml", "name: ok\ncases:\n" + kCase +
-                                                        "    checks: [methods.euclidean_clusters.recall <= 1]\n"
+                                                        "    checks: [methods.euclidean_clusters.recall <= 1,"
+                                                        " timing.per_frame_ms.total.median_ms > 0]\n"
                                                         "  - {name: second, scenario: configs/default.yaml, frames: 3,"
                                                         " checks: [timing.frames == 3]}\n");
   const auto r = Crowdbench("test " + suite.string() + " --jobs 2 --out " + Scratch("ok_runs").string());
   EXPECT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_NE(r.out.find("ok: 2 of 2 checks passed in 2 cases"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ok: 3 of 3 checks passed in 2 cases"), std::string::npos) << r.out;
 }
 
 TEST(SuiteRun, BadSuitesGetOneLineAndRunNothing) {
