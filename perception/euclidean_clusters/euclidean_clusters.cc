@@ -181,9 +181,7 @@ PerceptionOutput EuclideanClusters::Process(const render::SensorFrame& frame,
 
   // 3. Ground plane.
   const Eigen::Vector3d up_C = ground_plane::UpInCamera(frame.X_WC);
-  const auto fitted = ground_plane::FitGroundPlane(down, up_C, config_.ground);
-  if (fitted) last_plane_C_ = fitted->coefficients_C;
-  out.health.ground_plane = fitted.has_value();
+  out.health.ground_plane = ground_plane::FitOrKeepGroundPlane(down, up_C, config_.ground, &last_plane_C_);
   out.stage_ms["ground"] = sw.Lap();
   if (!last_plane_C_) {
     out.health.why_nothing = "no ground plane found";

@@ -49,4 +49,11 @@ std::optional<GroundPlane> FitGroundPlane(const pcl::PointCloud<pcl::PointXYZ>& 
   return g;
 }
 
+bool FitOrKeepGroundPlane(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Eigen::Vector3d& up_C,
+                          const GroundPlaneConfig& config, std::optional<Eigen::Vector4d>* last_C) {
+  const auto fitted = FitGroundPlane(cloud, up_C, config);
+  if (fitted) *last_C = fitted->coefficients_C;
+  return fitted.has_value();
+}
+
 }  // namespace crowdbench::perception::ground_plane

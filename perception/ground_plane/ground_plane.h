@@ -47,4 +47,10 @@ std::optional<GroundPlane> FitGroundPlane(const pcl::PointCloud<pcl::PointXYZ>& 
                                           const Eigen::Vector3d& up_C,
                                           const GroundPlaneConfig& config);
 
+/// A method's floor over frames: FitGroundPlane on `cloud`; a plane found replaces `*last_C`,
+/// and when this cloud gives none the earlier frame's stays. @return whether this cloud gave one
+/// (Health::ground_plane).
+bool FitOrKeepGroundPlane(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Eigen::Vector3d& up_C,
+                          const GroundPlaneConfig& config, std::optional<Eigen::Vector4d>* last_C);
+
 }  // namespace crowdbench::perception::ground_plane

@@ -178,9 +178,8 @@ PerceptionOutput PclPeople::Process(const render::SensorFrame& frame,
   out.counts["points_voxel"] = static_cast<int>(pcl_->voxels.size());
   out.stage_ms["voxel"] = sw.Lap();
   const Eigen::Vector3d up_C = ground_plane::UpInCamera(frame.X_WC);
-  const auto fitted = ground_plane::FitGroundPlane(pcl_->voxels, up_C, ground_plane::GroundPlaneConfig{});
-  if (fitted) last_plane_C_ = fitted->coefficients_C;
-  out.health.ground_plane = fitted.has_value();
+  out.health.ground_plane =
+      ground_plane::FitOrKeepGroundPlane(pcl_->voxels, up_C, ground_plane::GroundPlaneConfig{}, &last_plane_C_);
   out.stage_ms["ground"] = sw.Lap();
   if (!last_plane_C_) {
     out.health.why_nothing = "no ground plane found";

@@ -199,7 +199,9 @@ TEST(ScenarioTest, ThePosesSetHoldsEveryPose) {
   std::set<crowds::Pose> poses;
   for (const crowds::AgentSpec& a : s.world.agents) poses.insert(a.pose);
   for (const auto& [name, pose] : crowds::kPoseNames)
-    if (pose != crowds::Pose::kUpright) EXPECT_TRUE(poses.count(pose)) << name;
+    if (pose != crowds::Pose::kUpright) {
+      EXPECT_TRUE(poses.count(pose)) << name;
+    }
   EXPECT_EQ(s.sensor.model, render::DepthModel::kKinectV2);  // the sensor of the paper's own recordings
 }
 

@@ -27,7 +27,9 @@ TEST(SchemaDocTest, DocsTablesAreTheDeclarations) {
 TEST(SchemaDocTest, EveryKeyHasAMeaningAndEveryNumberARange) {
   for (const config::SchemaRow& r : ScenarioSchema()) {
     EXPECT_FALSE(r.meaning.empty()) << r.Path() << " has no meaning";
-    if (r.type == "number" || r.type == "integer") EXPECT_FALSE(r.range.empty()) << r.Path();
+    if (r.type == "number" || r.type == "integer") {
+      EXPECT_FALSE(r.range.empty()) << r.Path();
+    }
   }
 }
 

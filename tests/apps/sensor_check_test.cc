@@ -79,8 +79,9 @@ TEST_F(SensorCheckTest, TheErrorIsCorrelatedInSpaceLikeRealFrames) {
       ++matched;
       EXPECT_NEAR(n.neighbour_correlation, real.neighbour_correlation, 0.25 * real.neighbour_correlation)
           << n.model << " " << n.distance_m;
-      if (real.patch_residual_m > 0)
+      if (real.patch_residual_m > 0) {
         EXPECT_NEAR(n.patch_residual_m, real.patch_residual_m, 0.25 * real.patch_residual_m) << n.model;
+      }
     }
   EXPECT_EQ(matched, 2);
 }

@@ -273,7 +273,9 @@ TEST(MobilityAidsMethod, TheShippedStackFindsMostPeopleOnASeedItNeverSaw) {
   }
   EXPECT_TRUE(found) << j.dump().substr(0, 2000);
   for (const auto& m : j["methods"]) {
-    if (m["name"] == "euclidean_clusters") EXPECT_TRUE(m["tracking"].is_null()) << "it reports no track ids";
+    if (m["name"] == "euclidean_clusters") {
+      EXPECT_TRUE(m["tracking"].is_null()) << "it reports no track ids";
+    }
   }
   // A wrong model file in the scenario: one line naming the key.
   const fs::path yaml = Scratch("wrong_model.yaml");

@@ -569,7 +569,9 @@ TEST_F(BodyRenderTest, EachPersonsHeadCentreProjectsOntoTheirHead) {
       }
     }
     EXPECT_GE(on_head, heads * 7 / 10) << Name(kind) << ": " << hidden << " of " << heads << " hidden";
-    if (Profile(kind).persons == 1) EXPECT_EQ(hidden, 0) << Name(kind);
+    if (Profile(kind).persons == 1) {
+      EXPECT_EQ(hidden, 0) << Name(kind);
+    }
   }
 }
 
