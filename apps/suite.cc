@@ -1,10 +1,5 @@
 #include "apps/suite.h"
 
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +9,9 @@
 #include <sstream>
 #include <thread>
 
+#include "apps/processes.h"
+#include "apps/report.h"
+#include "apps/runner.h"
 #include "apps/scenario.h"
 #include "common/config_yaml.h"
 #include "common/error.h"
@@ -21,8 +19,6 @@
 #include "common/format.h"
 #include "common/interrupt.h"
 #include "common/stopwatch.h"
-
-extern char** environ;
 
 namespace crowdbench::apps {
 namespace fs = std::filesystem;
@@ -112,38 +108,6 @@ std::string Xml(const std::string& s) {
 
 std::string Number(double v) { return Format("%.6g", v); }
 
-// The last non-empty line of a case's log: the run's own message when it failed.
-std::string LastLine(const fs::path& log) {
-  std::string text;
-  try {
-    text = ReadFile(log, 1 << 20);
-  } catch (const Error&) {
-    return "the run left no log";
-  }
-  std::string last;
-  for (const std::string& line : Split(text, '\n'))
-    if (!line.empty() && line.find('\r') == std::string::npos) last = line;
-  return last.empty() ? "the run failed without a message" : last;
-}
-
-pid_t Spawn(const fs::path& binary, const std::vector<std::string>& args, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> argv;
-  std::string program = binary.string();
-  argv.push_back(program.data());
-  std::vector<std::string> copy = args;
-  for (std::string& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  CB_CHECK(rc == 0, "test: cannot start " << program << ": " << std::strerror(rc));
-  return pid;
-}
-
 }  // namespace
 
 void SuiteCase::Serialize(config::Archive& a) {
@@ -158,6 +122,56 @@ void SuiteCase::Serialize(config::Archive& a) {
 void Suite::Serialize(config::Archive& a) {
   a.Visit({"name", "the suite's name (JUnit's testsuite)"}, &name);
   config::VisitStructs(a, {"cases", "the scenarios and their checks"}, &cases);
+}
+
+// The value under `key` in `at`: an object's key; in a list, the element of that "name" or at
+// that index. nullptr when there is none.
+const nlohmann::json* Step(const nlohmann::json& at, const std::string& key) {
+  if (at.is_object()) return at.contains(key) ? &at[key] : nullptr;
+  if (!at.is_array()) return nullptr;
+  for (const auto& e : at)
+    if (e.is_object() && e.contains("name") && e["name"] == key) return &e;
+  if (!key.empty() && key.size() < 9 && std::all_of(key.begin(), key.end(), ::isdigit) && std::stoul(key) < at.size())
+    return &at[std::stoul(key)];
+  return nullptr;
+}
+
+std::string NoKey(const std::string& walked, const std::string& key, const nlohmann::json& at) {
+  return "report.json has no " + (walked.empty() ? "" : walked + ".") + key + " (there: " + Keys(at) + ")";
+}
+
+// The report a run of `scenario` writes, with no frames: every section and key it can hold
+// (each method's groups, tracking and heads sections included, as if it had them), null where a
+// run fills in more.
+nlohmann::json ReportSkeleton(const Scenario& scenario) {
+  RunResult run;
+  run.scenario = scenario;
+  for (const std::string& name : scenario.methods) {
+    MethodRun m;
+    m.name = name;
+    m.groups = m.tracked = m.heads = true;
+    run.methods.push_back(std::move(m));
+  }
+  return nlohmann::json::parse(ReportJson(run));
+}
+
+// Why `path` names nothing in reports like `skeleton`, or "" when it may (a path that goes on
+// past a null there is left to the run).
+std::string MissingFromReport(const nlohmann::json& skeleton, const std::vector<std::string>& path) {
+  const nlohmann::json* at = &skeleton;
+  std::string walked;
+  for (const std::string& key : path) {
+    if (at->is_null() || (at->is_object() && at->empty())) return "";  // what a run fills in
+    const bool index = !key.empty() && std::all_of(key.begin(), key.end(), ::isdigit);
+    if (at->is_array() && (at->empty() || index)) return "";  // a list a run fills
+    const nlohmann::json* next = Step(*at, key);
+    if (!next) return NoKey(walked, key, *at);
+    walked += (walked.empty() ? "" : ".") + key;
+    at = next;
+  }
+  if (at->is_object() || (at->is_array() && !at->empty()))
+    return walked + " is not one value in report.json but holds " + Keys(*at);
+  return "";
 }
 
 Suite LoadSuite(const fs::path& path) {
@@ -185,6 +199,7 @@ Suite LoadSuite(const fs::path& path) {
     } catch (const Error& e) {
       doc.FailAt(at + ".scenario", e.what());
     }
+    const nlohmann::json skeleton = ReportSkeleton(scenario);
     std::vector<SuiteCheck> parsed;
     for (size_t k = 0; k < c.checks.size(); ++k) {
       std::string why;
@@ -199,6 +214,7 @@ Suite LoadSuite(const fs::path& path) {
         for (const std::string& m : scenario.methods) runs += (runs.empty() ? "" : ", ") + m;
         doc.FailAt(where, "methods." + p[1] + ": " + c.scenario + " runs no method " + p[1] + " (it runs: " + runs + ")");
       }
+      if (const std::string why = MissingFromReport(skeleton, p); !why.empty()) doc.FailAt(where, why);
       parsed.push_back(*check);
     }
     s.checks.push_back(std::move(parsed));
@@ -216,17 +232,8 @@ ReportValue LookUp(const std::string& report_json, const std::vector<std::string
   const nlohmann::json* at = &j;
   std::string walked;
   for (const std::string& key : path) {
-    const nlohmann::json* next = nullptr;
-    if (at->is_object() && at->contains(key)) {
-      next = &(*at)[key];
-    } else if (at->is_array()) {
-      for (const auto& e : *at)
-        if (e.is_object() && e.contains("name") && e["name"] == key) next = &e;
-      if (!next && !key.empty() && std::all_of(key.begin(), key.end(), ::isdigit) && std::stoul(key) < at->size())
-        next = &(*at)[std::stoul(key)];
-    }
-    if (!next)
-      return {std::nullopt, "report.json has no " + (walked.empty() ? "" : walked + ".") + key + " (there: " + Keys(*at) + ")"};
+    const nlohmann::json* next = Step(*at, key);
+    if (!next) return {std::nullopt, NoKey(walked, key, *at)};
     walked += (walked.empty() ? "" : ".") + key;
     at = next;
   }
@@ -284,45 +291,28 @@ SuiteResult RunSuite(const Suite& suite, const SuiteOptions& o) {
   r.name = suite.name;
   r.cases.resize(suite.cases.size());
   Stopwatch all;
-  struct Running {
-    size_t index;
-    Stopwatch sw;
+  std::vector<ProcessTask> tasks;
+  for (const SuiteCase& c : suite.cases) {
+    ProcessTask t;
+    t.args = {"run", c.scenario, "--out", (o.out / c.name).string(), "--force"};
+    if (c.seed) t.args.insert(t.args.end(), {"--seed", std::to_string(*c.seed)});
+    if (c.frames > 0) t.args.insert(t.args.end(), {"--frames", std::to_string(c.frames)});
+    t.log = o.out / (c.name + ".log");
+    std::error_code ec;
+    fs::remove(t.log, ec);  // an earlier test's log in a folder of crowdbench test
+    tasks.push_back(std::move(t));
+  }
+  const auto started = [&](size_t i) {
+    std::fprintf(stderr, "test: %s (%zu of %zu)\n", suite.cases[i].name.c_str(), i + 1, suite.cases.size());
   };
-  std::map<pid_t, Running> running;
-  size_t next = 0;
-  const int jobs = std::max(1, o.jobs);
-  while (next < suite.cases.size() || !running.empty()) {
-    while (next < suite.cases.size() && static_cast<int>(running.size()) < jobs) {
-      const SuiteCase& c = suite.cases[next];
-      std::vector<std::string> args = {"run", c.scenario, "--out", (o.out / c.name).string(), "--force"};
-      if (c.seed) args.insert(args.end(), {"--seed", std::to_string(*c.seed)});
-      if (c.frames > 0) args.insert(args.end(), {"--frames", std::to_string(c.frames)});
-      std::fprintf(stderr, "test: %s (%zu of %zu)\n", c.name.c_str(), next + 1, suite.cases.size());
-      running.emplace(Spawn(o.binary, args, o.out / (c.name + ".log")), Running{next, Stopwatch()});
-      ++next;
-    }
-    int status = 0;
-    const pid_t done = ::waitpid(-1, &status, WNOHANG);
-    if (const int signal = InterruptSignal(); signal != 0) {
-      for (const auto& [pid, run] : running) ::kill(pid, SIGTERM);
-      for (const auto& [pid, run] : running) ::waitpid(pid, nullptr, 0);
-      throw Interrupted(signal);
-    }
-    if (done <= 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      continue;
-    }
-    const auto it = running.find(done);
-    if (it == running.end()) continue;
-    const size_t i = it->second.index;
-    const SuiteCase& c = suite.cases[i];
-    CaseResult& cr = r.cases[i];
+  const auto ended = [&](const ProcessEnd& end) {
+    const SuiteCase& c = suite.cases[end.index];
+    CaseResult& cr = r.cases[end.index];
     cr.name = c.name;
-    cr.seconds = it->second.sw.Lap() / 1000.0;
-    running.erase(it);
+    cr.seconds = end.seconds;
     std::string report;
-    if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-      cr.error = LastLine(o.out / (c.name + ".log"));
+    if (end.exit_status != 0) {
+      cr.error = LastLogLine(tasks[end.index].log);
     } else {
       try {
         report = ReadFile(o.out / c.name / "report.json", 256u << 20);
@@ -330,7 +320,7 @@ SuiteResult RunSuite(const Suite& suite, const SuiteOptions& o) {
         cr.error = e.what();
       }
     }
-    for (const SuiteCheck& k : suite.checks[i]) {
+    for (const SuiteCheck& k : suite.checks[end.index]) {
       CheckResult res;
       res.check = k;
       if (!cr.error.empty()) {
@@ -347,7 +337,8 @@ SuiteResult RunSuite(const Suite& suite, const SuiteOptions& o) {
       }
       cr.checks.push_back(res);
     }
-  }
+  };
+  RunProcesses(o.binary, tasks, o.jobs, started, ended);
   r.seconds = all.Lap() / 1000.0;
   nlohmann::json j = ResultJson(r);
   j["source"] = suite.source.string();

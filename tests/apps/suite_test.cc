@@ -113,6 +113,12 @@ TEST(SuiteRun, BadSuitesGetOneLineAndRunNothing) {
            "cases[0].scenario: cannot read configs/nothing_here.yaml");
   one_line("cases:\n" + kCase + "    checks: [timing.frames == 5]\n    speed: 2\n", "cases[0].speed");
   one_line("cases: []\n", "a suite needs at least one case");
+  // Report values that no run of the scenario has: named with the keys there are at that point.
+  one_line("cases:\n" + kCase + "    checks: [methods.euclidean_clusters.recal >= 0.9]\n",
+           "report.json has no methods.euclidean_clusters.recal (there: f1, fn, fp, frames, groups");
+  one_line("cases:\n" + kCase + "    checks: [timing.framez == 5]\n", "report.json has no timing.framez (there: ");
+  one_line("cases:\n" + kCase + "    checks: [crowd.footprint_overlap >= 0]\n",
+           "crowd.footprint_overlap is not one value in report.json but holds frames_with_overlap, max_depth_m");
   // A user's file where the JUnit file would go: refused before anything runs, untouched.
   const fs::path notes = Scratch("notes.xml");
   std::ofstream(notes) << "<my/>\n";

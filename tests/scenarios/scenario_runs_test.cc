@@ -53,47 +53,8 @@ Eigen::Vector2d AlongPath(const crowds::AgentSpec& a, double t_s) {
   return a.path_m.back();
 }
 
-TEST(ScenarioRunsTest, ThreeWalkersInTheOpenAreFound) {
-  const Scenario s = LoadScenarioFile("configs/three_walkers.yaml");
-  const RunResult r = RunScenario(s, {});
-  ASSERT_EQ(r.methods.size(), 1u);
-  const scoring::Summary& u = r.methods[0].summary;
-  // Every frame has all three walkers in view and required: the lanes (y = −1, 0, 1 m, 1 m apart,
-  // so nobody hides anybody) run from 2.6 to 5.2 m ahead; the half field of view of
-  // atan(320 / 571) = 29.3° spans |y| ≤ 1.46 m at 2.6 m, past the outer lane's edge at
-  // 1 + 0.24 m; the camera (1.2 m high, pitched down 8°, fovy 45.6°) sees the floor from 2.0 m and
-  // heights up to 1.2 + 2.6 tan 14.8° = 1.89 m at 2.6 m, above the tallest (1.84 m); all lie
-  // within the 6 m range, and a body is thousands of pixels (≥ 150 required).
-  for (const auto& f : r.methods[0].scores) EXPECT_EQ(f.agents_required, 3) << "frame " << f.frame;
-  EXPECT_GE(u.recall, 0.9);
-  EXPECT_GE(u.precision, 0.9);
-  // The match radius (0.5 m) bounds every matched error by itself; a cluster of a person's points
-  // must do better: every body point lies over the footprint disc (radius 0.23 H / 1.75 m,
-  // 0.242 m for the 1.84 m walker; crowds/kinds.cc, limbs in mid-swing aside), so the floor
-  // centroid of any subset of them does too.
-  EXPECT_LT(u.mean_error_m, 0.25);
-}
-
-TEST(ScenarioRunsTest, PersonBehindPillarIsNeverVisible) {
-  const Scenario s = LoadScenarioFile("configs/behind_pillar.yaml");
-  const RunResult r = RunScenario(s, {});
-  // The pillar (radius 0.35 m at 2.5 m) spans asin(0.35 / 2.5) = ±8.05° from the sensor: at
-  // 4.5 m that is |y| ≤ 0.64 m, wider than the hidden person (footprint radius 0.23 m), and it is
-  // taller than anyone. Not one of his pixels is seen, though he is inside the field of view.
-  // (That scoring then ignores him follows from visible_px = 0: AgentRequirement, score_test.)
-  int in_view_frames = 0;
-  for (const auto& f : r.truth) {
-    const sim::AgentTruth& hidden = f.agents[0];
-    ASSERT_EQ(hidden.id, 1);
-    EXPECT_EQ(hidden.visible_px, 0) << "frame " << f.index;
-    if (hidden.unoccluded_px > 0) ++in_view_frames;
-    // The two others are seen: nothing stands between them and the sensor.
-    EXPECT_GT(f.agents[1].visibility, 0.5);
-    EXPECT_GT(f.agents[2].visibility, 0.5);
-  }
-  EXPECT_EQ(in_view_frames, static_cast<int>(r.truth.size()));  // in the field of view all along
-  for (const auto& f : r.methods[0].scores) EXPECT_EQ(f.agents_required, 2);
-}
+// Three walkers in the open, and a man behind a pillar: checked from their runs' reports in configs/suites/scenarios.yaml
+// (ctest: scenario_suite), as a user's CI suite checks a scene.
 
 TEST(ScenarioRunsTest, SameScenarioSameFramesCsv) {
   const fs::path base = fs::temp_directory_path() / "crowdbench_determinism";
