@@ -7,7 +7,7 @@ configure_file(default_scenario.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/def
 crowdbench_add_library(apps
   SOURCES scenario.cc schema_doc.cc methods.cc runner.cc report.cc tracking_plot.cc head_plot.cc pictures.cc gallery.cc chart.cc depth_stats.cc
           sensor_check.cc sensor_compare.cc step_sweep.cc crowd_measures.cc crowd_check.cc crowd_check_report.cc
-          export.cc export_sequence.cc export_labels.cc export_dataset.cc dataset_reader.cc dataset_heads.cc suite.cc train.cc train_heads.cc train_pcl_people.cc evaluate.cc
+          processes.cc sweep.cc edge_cases.cc export.cc export_sequence.cc export_labels.cc export_dataset.cc dataset_reader.cc dataset_heads.cc suite.cc train.cc train_heads.cc train_pcl_people.cc evaluate.cc
   PUBLIC_DEPS crowdbench::scoring crowdbench::crowd_flow crowdbench::euclidean_clusters crowdbench::hog
               crowdbench::head_detector crowdbench::pcl_people
               crowdbench::mobility_aids crowdbench::aid_net crowdbench::proposal_net crowdbench::depth_proposals

@@ -38,7 +38,11 @@
 #include "apps/train.h"
 #include "apps/train_heads.h"
 #include "apps/train_pcl_people.h"
+#include "apps/processes.h"
 #include "apps/suite.h"
+#include "apps/edge_cases.h"
+#include "apps/sweep.h"
+#include "common/format.h"
 #include "apps/report.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
@@ -103,7 +107,7 @@ struct RunArgs {
   int frames = -1;
 };
 
-struct SweepArgs {
+struct StepSweepArgs {
   std::string scenario, out, flow;
   std::vector<int> steps{2, 4, 6, 8, 10, 12, 14, 16};
   bool force = false;
@@ -333,7 +337,7 @@ CLI::App* AddEvaluate(CLI::App& app, cb::apps::EvaluateCommand* c) {
   return e;
 }
 
-CLI::App* AddStepSweep(CLI::App& app, SweepArgs* a) {
+CLI::App* AddStepSweep(CLI::App& app, StepSweepArgs* a) {
   CLI::App* sweep = app.add_subcommand(
       "step-sweep", "Detected, Covered and time of crowd_flow against its sampling step (seed 000, Fig. 8)");
   sweep->add_option("scenario", a->scenario, "Scenario YAML (the built-in default without one)");
@@ -403,7 +407,7 @@ int Gallery(const GalleryArgs& a, std::string* output) {
   return 0;
 }
 
-int StepSweep(const SweepArgs& a, std::string* output) {
+int StepSweep(const StepSweepArgs& a, std::string* output) {
   Loaded l = Load(a.scenario, std::nullopt);
   namespace crowd_flow = cb::perception::crowd_flow;
   auto& flow_config =
@@ -543,6 +547,81 @@ int Run(const RunArgs& a, std::string* output) {
   return 0;
 }
 
+struct SweepArgs {
+  std::string sweep, out, shard;
+  int jobs = 1, slurm = 0, cpus_per_task = 1;
+  bool resume = false, merge = false, submit = false, wait = false;
+};
+
+CLI::App* AddSweep(CLI::App& app, SweepArgs* a) {
+  CLI::App* s = app.add_subcommand(
+      "sweep", "Run a scenario over a grid of its keys' values and seeds; a CSV and plots with 95 % bands (docs/sweeps.md)");
+  s->add_option("sweep", a->sweep, "Sweep file (YAML: a base scenario, its axes, the seeds)")->required();
+  s->add_option("--out", a->out, "Folder of the runs and results (default runs/sweep_<sweep name>)");
+  s->add_option("--jobs", a->jobs, "Runs at once (default 1)")->check(CLI::Range(1, 256));
+  s->add_option("--shard", a->shard, "K/N: run every N-th run from the K-th only (no results; --merge after)");
+  s->add_flag("--resume", a->resume, "Go on with a sweep that was stopped (finished runs are kept, never rerun)");
+  s->add_flag("--merge", a->merge, "Run nothing: write the results from the runs that finished");
+  s->add_option("--slurm", a->slurm, "Write a Slurm job array of this many shards and the merge after it")
+      ->check(CLI::Range(1, 10000));
+  s->add_option("--cpus-per-task", a->cpus_per_task, "With --slurm: CPUs of each shard's task (its --jobs)")
+      ->check(CLI::Range(1, 256));
+  s->add_flag("--submit", a->submit, "With --slurm: submit the array and the merge (sbatch)");
+  s->add_flag("--wait", a->wait, "With --submit: return when the merge has run (sbatch --wait)");
+  return s;
+}
+
+int Sweep(const SweepArgs& a, std::string* output) {
+  CB_CHECK(!(a.merge && !a.shard.empty()), "--merge and --shard: a merge runs nothing");
+  CB_CHECK(a.slurm == 0 || (a.shard.empty() && !a.merge), "--slurm writes the shards and the merge: not with --shard or --merge");
+  CB_CHECK(a.slurm > 0 || (!a.submit && !a.wait), "--submit and --wait go with --slurm N");
+  cb::apps::SweepOptions o;
+  if (!a.shard.empty()) o.shard = cb::apps::ParseShard(a.shard), o.sharded = true;
+  const cb::apps::Sweep sweep = cb::apps::LoadSweep(a.sweep);
+  o.out = a.out.empty() ? "runs/sweep_" + cb::PortableFileName(sweep.name) : a.out;
+  o.jobs = a.jobs;
+  o.resume = a.resume;
+  o.binary = cb::apps::SelfBinary();
+  (void)output;  // finished runs stay: a stop does not leave "nothing written"
+  if (a.slurm > 0) {
+    cb::apps::SlurmOptions slurm;
+    slurm.shards = a.slurm;
+    slurm.cpus_per_task = a.cpus_per_task;
+    slurm.submit = a.submit;
+    slurm.wait = a.wait;
+    std::cout << cb::apps::WriteSlurm(sweep, o, slurm);
+    return 0;
+  }
+  std::fprintf(stderr, "sweep: %s: %zu cells x %zu seeds = %zu runs%s\n", sweep.name.c_str(), sweep.cells.size(),
+               sweep.seeds.size(), sweep.runs.size(),
+               o.sharded ? (", shard " + a.shard).c_str() : "");
+  if (!a.merge) {
+    const cb::apps::SweepOutcome r = cb::apps::RunSweep(sweep, o);
+    std::cout << "sweep: ran " << r.runs_ran << " of " << r.runs_selected << " runs"
+              << (o.sharded ? " of shard " + a.shard : std::string()) << " in " << cb::Format("%.1f", r.seconds)
+              << " s (" << r.runs_done_before << " finished before, " << r.runs_failed << " failed)\n";
+    if (r.runs_failed > 0) std::cout << "sweep: first failure: " << r.first_failure << "\n";
+    if (o.sharded) {
+      std::cout << "runs: " << o.out.string() << "/runs/ (the results: crowdbench sweep " << a.sweep << " --out "
+                << o.out.string() << " --merge)\n";
+      return r.runs_failed > 0 ? 1 : 0;
+    }
+  }
+  const cb::apps::SweepResults m = cb::apps::MergeSweep(sweep, o.out);
+  std::cout << m.table;
+  std::cout << "results: " << o.out.string() << "/ (";
+  for (size_t i = 0; i < m.files.size(); ++i) std::cout << (i ? ", " : "") << m.files[i];
+  std::cout << ")\n";
+  for (const std::string& note : m.notes) std::cout << "warning: " << note << "\n";
+  if (m.missing + m.failed > 0) {
+    std::cout << "sweep: " << m.rows << " of " << sweep.runs.size() << " runs have results; " << m.failed
+              << " failed, " << m.missing << " not run (first: " << m.first_missing << ")"
+              << (m.missing > 0 ? ": run the missing shards, or --resume" : "") << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 struct TestArgs {
   std::string suite, out, junit;
   int jobs = 1;
@@ -590,6 +669,48 @@ int Test(const TestArgs& a, std::string* output) {
   return r.failed_checks() > 0 ? 2 : 0;
 }
 
+struct EdgeCasesArgs {
+  std::string method, out, seed = "1", search = "ce", measure = "recall", families;
+  int budget = 40, jobs = 1;
+  double keep_below = 1.0;
+};
+
+CLI::App* AddEdgeCases(CLI::App& app, EdgeCasesArgs* a) {
+  CLI::App* e = app.add_subcommand(
+      "edge-cases", "Generate occlusion cases and keep those that break a method, as replayable scenarios (docs/edge_cases.md)");
+  e->add_option("--method", a->method, "The method to break (a registered one)")->required();
+  e->add_option("--out", a->out, "Folder of the cases, their runs and the ranking")->required();
+  e->add_option("--budget", a->budget, "Runs of the search (default 40; the families' 30 come on top)")->check(CLI::Range(0, 10000));
+  e->add_option("--seed", a->seed, "Seed of the search's draws and of every case's scenario (default 1)");
+  e->add_option("--jobs", a->jobs, "Runs at once (default 1)")->check(CLI::Range(1, 256));
+  e->add_option("--search", a->search, "ce (cross-entropy method, default) or random (uniform draws)")
+      ->check(CLI::IsMember({"ce", "random"}));
+  e->add_option("--measure", a->measure, "What is minimised: a key of report.json's methods[NAME] (default recall)");
+  e->add_option("--keep-below", a->keep_below, "Cases scoring below it are kept in cases/ (default 1)");
+  e->add_option("--families", a->families, "Comma-separated families to run, or none (default: every one)");
+  return e;
+}
+
+int EdgeCases(const EdgeCasesArgs& a, std::string* output) {
+  cb::apps::EdgeCaseOptions o;
+  o.method = a.method;
+  o.out = a.out;
+  o.binary = cb::apps::SelfBinary();
+  o.budget_runs = a.budget;
+  o.seed = ParseSeed(a.seed);
+  o.jobs = a.jobs;
+  o.search = a.search == "random" ? cb::apps::EdgeSearch::kRandom : cb::apps::EdgeSearch::kCrossEntropy;
+  o.measure = a.measure;
+  o.keep_below = a.keep_below;
+  std::istringstream families(a.families);
+  for (std::string f; std::getline(families, f, ',');) o.families.push_back(f);
+  (void)output;  // the runs that finished stay: a stop does not leave "nothing written"
+  const cb::apps::EdgeCaseResult r = cb::apps::RunEdgeCases(o);
+  std::cout << cb::apps::EdgeCaseTable(r);
+  std::cout << "results: " << o.out.string() << "/ (cases/, cases.csv, edge_cases.json, runs/)\n";
+  return 0;
+}
+
 /// The one line of a run stopped by SIGINT / SIGTERM; @returns its exit status.
 int ReportInterrupted(const cb::Interrupted& e, const std::string& output) {
   if (::isatty(STDERR_FILENO)) std::fputc('\n', stderr);  // past the progress bar
@@ -615,24 +736,28 @@ int main(int argc, char** argv) {
   CheckArgs check_args;
   CompareArgs compare_args;
   CrowdCheckArgs crowd_check_args;
+  StepSweepArgs step_sweep_args;
   SweepArgs sweep_args;
   SchemaArgs schema_args;
   ExportArgs export_args;
   TrainArgs train_args;
   cb::apps::EvaluateCommand evaluate_args;
   TestArgs test_args;
+  EdgeCasesArgs edge_args;
   CLI::App* run = AddRun(app, &run_args);
   CLI::App* validate = AddValidate(app, &validate_path);
   CLI::App* gallery = AddGallery(app, &gallery_args);
   CLI::App* check = AddSensorCheck(app, &check_args);
   CLI::App* compare = AddSensorCompare(app, &compare_args);
   CLI::App* crowd_check = AddCrowdCheck(app, &crowd_check_args);
-  CLI::App* sweep = AddStepSweep(app, &sweep_args);
+  CLI::App* step_sweep = AddStepSweep(app, &step_sweep_args);
+  CLI::App* sweep = AddSweep(app, &sweep_args);
   CLI::App* schema = AddSchema(app, &schema_args);
   CLI::App* export_ = AddExport(app, &export_args);
   CLI::App* train = AddTrain(app, &train_args);
   CLI::App* evaluate = AddEvaluate(app, &evaluate_args);
   CLI::App* test = AddTest(app, &test_args);
+  CLI::App* edge = AddEdgeCases(app, &edge_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help
@@ -648,12 +773,14 @@ int main(int argc, char** argv) {
     if (*schema) return Schema(schema_args);
     cb::InstallInterruptHandlers();
     if (*gallery) return Gallery(gallery_args, &output);
-    if (*sweep) return StepSweep(sweep_args, &output);
+    if (*step_sweep) return StepSweep(step_sweep_args, &output);
+    if (*sweep) return Sweep(sweep_args, &output);
     if (*check) return SensorCheck(check_args, &output);
     if (*compare) return SensorCompare(compare_args, &output);
     if (*crowd_check) return CrowdCheck(crowd_check_args, &output);
     if (*run) return Run(run_args, &output);
     if (*test) return Test(test_args, &output);
+    if (*edge) return EdgeCases(edge_args, &output);
     if (*export_) return Export(export_args, CommandLine(argc, argv), &output);
     if (*train) return Train(train_args, CommandLine(argc, argv), &output);
     if (*evaluate) {

@@ -33,6 +33,8 @@ PACKAGES=(
   # the export's independent reader in the tests (tests/apps/export_reader.py): Debian's python3
   # with numpy, OpenCV and PyYAML
   python3 python3-numpy python3-opencv python3-yaml
+  # `crowdbench sweep --slurm`'s test runs a single-node Slurm of its own (22.05, with munge)
+  slurm-wlm munge
 )
 if ((checks)); then
   # libFuzzer and clang's sanitizer runtime for scripts/fuzz.sh: Debian 12's clang-16 has

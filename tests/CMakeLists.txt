@@ -73,3 +73,25 @@ crowdbench_add_test(proposal_net_test SOURCES perception/proposal_net/proposal_n
 set_target_properties(proposal_net_test PROPERTIES CXX_STANDARD 17)  # it includes torch (perception/proposal_net)
 crowdbench_add_test(mobility_aids_tracker_test SOURCES perception/mobility_aids/tracker_test.cc
                     DEPS crowdbench::mobility_aids)
+crowdbench_add_test(sweep_test SOURCES apps/sweep_test.cc DEPS crowdbench::apps nlohmann_json::nlohmann_json TIMEOUT 900)
+target_compile_definitions(sweep_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
+add_dependencies(sweep_test crowdbench)
+# Shards of a sweep as a Slurm job array on a single-node Slurm the test starts itself (root,
+# slurm-wlm and munge: scripts/setup.sh); reported as skipped without them.
+add_test(NAME sweep_slurm_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/sweep_slurm_test.sh $<TARGET_FILE:crowdbench>)
+set_tests_properties(sweep_slurm_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS unit)
+if(CROWDBENCH_TEST_ENVIRONMENT)
+  set_tests_properties(sweep_slurm_test PROPERTIES ENVIRONMENT "${CROWDBENCH_TEST_ENVIRONMENT}")
+endif()
+# The bench's own report-level scenario checks, as a user's CI job runs a suite (docs/suites.md).
+add_test(NAME scenario_suite
+         COMMAND crowdbench test configs/suites/scenarios.yaml --jobs 2 --out ${CMAKE_BINARY_DIR}/scenario_suite
+                 --junit ${CMAKE_BINARY_DIR}/scenario_suite.xml
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(scenario_suite PROPERTIES LABELS scenario TIMEOUT 600)
+if(CROWDBENCH_TEST_ENVIRONMENT)
+  set_tests_properties(scenario_suite PROPERTIES ENVIRONMENT "${CROWDBENCH_TEST_ENVIRONMENT}")
+endif()
+crowdbench_add_test(edge_cases_test SOURCES apps/edge_cases_test.cc DEPS crowdbench::apps nlohmann_json::nlohmann_json TIMEOUT 900)
+target_compile_definitions(edge_cases_test PRIVATE CROWDBENCH_BINARY="$<TARGET_FILE:crowdbench>")
+add_dependencies(edge_cases_test crowdbench)
