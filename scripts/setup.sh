@@ -33,32 +33,67 @@ PACKAGES=(
   # the export's independent reader in the tests (tests/apps/export_reader.py): Debian's python3
   # with numpy, OpenCV and PyYAML
   python3 python3-numpy python3-opencv python3-yaml
-  # `crowdbench sweep --slurm`'s test runs a single-node Slurm of its own (22.05, with munge)
-  slurm-wlm munge
 )
+# Wanted, not needed: `crowdbench sweep --slurm`'s test runs a single-node Slurm of its own
+# (Debian 12's slurm-wlm 22.05, with munge) and reports itself skipped without it. munge's
+# set-up runs a command as the munge user, which fails where other users cannot reach / (some
+# build sandboxes): then both are removed again and setup goes on without them (and tries again
+# the next time).
+OPTIONAL_PACKAGES=(slurm-wlm munge)
 if ((checks)); then
   # libFuzzer and clang's sanitizer runtime for scripts/fuzz.sh: Debian 12's clang-16 has
   # libFuzzer in libclang-rt-16-dev (its default clang-14 cannot compile the bench's C++20).
   PACKAGES+=(clang-16 libclang-rt-16-dev)
 fi
 
-missing=()
-for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  SUDO=""
-  if [ "$(id -u)" -ne 0 ]; then
-    command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
-    SUDO=sudo
+# The packages of the list named $1 that are not installed.
+missing_of() {
+  local -n list=$1
+  for p in "${list[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+SUDO=""
+need_root() {
+  [ "$(id -u)" -eq 0 ] && return
+  command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: $*" >&2; exit 1; }
+  SUDO=sudo
+}
+export DEBIAN_FRONTEND=noninteractive
+apt_updated=0
+apt_install() {  # apt_install LOG PACKAGE...
+  local log=$1
+  shift
+  if ((!apt_updated)); then
+    $SUDO apt-get update -qq >>"$log" 2>&1 || return 1
+    apt_updated=1
   fi
+  $SUDO apt-get install -y -qq --no-install-recommends "$@" >>"$log" 2>&1
+}
+
+mapfile -t missing < <(missing_of PACKAGES)
+if ((${#missing[@]})); then
+  need_root "${missing[@]}"
   echo "setup: installing ${#missing[@]} packages: ${missing[*]}" >&2
-  export DEBIAN_FRONTEND=noninteractive
   apt_log=$(mktemp)
-  $SUDO apt-get update -qq >"$apt_log" 2>&1 &&
-    $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >>"$apt_log" 2>&1 ||
+  apt_install "$apt_log" "${missing[@]}" ||
     { tail -20 "$apt_log" >&2; echo "setup: apt-get failed (log: $apt_log)" >&2; exit 1; }
   rm -f "$apt_log"
+fi
+mapfile -t missing < <(missing_of OPTIONAL_PACKAGES)
+if ((${#missing[@]})); then
+  need_root "${missing[@]}"
+  echo "setup: installing ${missing[*]} (for the Slurm test)" >&2
+  apt_log=$(mktemp)
+  if apt_install "$apt_log" "${missing[@]}"; then
+    rm -f "$apt_log"
+  else
+    why=$(grep -m1 -iE "failed|error" "$apt_log" || tail -1 "$apt_log")
+    $SUDO apt-get purge -y -qq "${OPTIONAL_PACKAGES[@]}" >>"$apt_log" 2>&1 || true
+    $SUDO apt-get autoremove -y -qq >>"$apt_log" 2>&1 || true
+    echo "setup: warning: ${missing[*]} did not install here ($why; log: $apt_log) and were removed again:" \
+         "the Slurm test will report itself skipped" >&2
+  fi
 fi
 
 ((build)) || exit 0
