@@ -15,6 +15,16 @@ if [ "$(id -u)" -ne 0 ] || ! command -v slurmctld >/dev/null || ! command -v mun
   exit 77
 fi
 
+# Under the sanitizers (CI's third stage) the environment preloads ASan into every program:
+# Slurm's and munge's own programs, not built with it, would report their leaks at exit. They
+# run without the preload, and the programs that must inherit it (sbatch, which crowdbench
+# starts, and the jobs' shells) without leak checks; crowdbench's leaks are checked by the
+# other tests.
+preload=${LD_PRELOAD:-}
+unset LD_PRELOAD
+if [ -n "$preload" ]; then export ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0"; fi
+crowdbench() { LD_PRELOAD=$preload "$binary" "$@"; }
+
 T=$(mktemp -d /tmp/crowdbench_slurm.XXXXXX)
 chmod 755 "$T"
 stop() {
@@ -82,8 +92,8 @@ axes:
   - key: sensor.height_m
     values: [1.0, 1.3, 1.6]
 EOF
-"$binary" sweep "$T/heights.yaml" --out "$T/local" --jobs 2 >"$T/local.log" 2>&1 || fail "the local sweep failed"
-"$binary" sweep "$T/heights.yaml" --out "$T/out" --slurm 4 --submit --wait >"$T/submit.log" 2>&1 ||
+crowdbench sweep "$T/heights.yaml" --out "$T/local" --jobs 2 >"$T/local.log" 2>&1 || fail "the local sweep failed"
+crowdbench sweep "$T/heights.yaml" --out "$T/out" --slurm 4 --submit --wait >"$T/submit.log" 2>&1 ||
   fail "the Slurm sweep failed: $(tail -3 "$T/submit.log")"
 cat "$T/submit.log"
 grep -q "submitted the array as job" "$T/submit.log" || fail "no array job was submitted"
