@@ -335,7 +335,7 @@ bool Finished(const fs::path& out, const SweepRun& r) {
   return fs::is_regular_file(out / "runs" / r.id / "report.json", ec);
 }
 
-// DIR made or taken: new, empty, or holding this sweep's plan. Returns whether it held it.
+// DIR made or taken: new, empty, or holding this sweep's plan (sweep.json); the cells written.
 void PrepareOut(const Sweep& sweep, const fs::path& out) {
   std::error_code ec;
   if (fs::exists(fs::symlink_status(out, ec))) {
