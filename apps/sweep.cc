@@ -644,9 +644,10 @@ bool Plot(const Sweep& sweep, const Loaded& l, size_t x_axis, const std::string&
   const int legend_h = 22 * static_cast<int>(std::min<size_t>(order.size(), 12));
   cv::Mat img(470 + legend_h, 760, CV_8UC3, cv::Scalar(255, 255, 255));
   const Chart chart{&img, {80, 60, 640, 340}, x0, x1, lo, hi};
-  chart.Axes(sweep.name + ": " + y, sweep.axes[x_axis].key, "", xstep, ystep);
-  cv::putText(img, "mean over the seeds; band: its 95 % interval (Student's t)", {80, 30}, cv::FONT_HERSHEY_SIMPLEX,
-              0.45, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
+  chart.Axes("", sweep.axes[x_axis].key, "", xstep, ystep);
+  cv::putText(img, sweep.name + ": " + y, {80, 26}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  cv::putText(img, "mean over the seeds; band: its 95 % interval (Student's t)", {80, 48}, cv::FONT_HERSHEY_SIMPLEX,
+              0.42, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
   static const cv::Scalar palette[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44}, {40, 39, 214},
                                        {189, 103, 148}, {75, 86, 140}, {194, 119, 227}, {127, 127, 127}};
   const size_t shown = std::min<size_t>(order.size(), 12);
