@@ -657,7 +657,7 @@ int Test(const TestArgs& a, std::string* output) {
   cb::apps::SuiteOptions o;
   o.out = a.out.empty() ? "runs/test_" + cb::PortableFileName(suite.name) : a.out;
   o.jobs = a.jobs;
-  o.binary = fs::read_symlink("/proc/self/exe");
+  o.binary = cb::apps::SelfBinary();
   (void)output;  // the cases that finished keep their runs: a stop does not leave "nothing written"
   const cb::apps::SuiteResult r = cb::apps::RunSuite(suite, o);
   std::cout << cb::apps::SuiteTable(r);

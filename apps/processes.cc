@@ -8,8 +8,8 @@
 
 #include <chrono>
 #include <cstring>
+#include <fstream>
 #include <map>
-#include <sstream>
 #include <thread>
 
 #include "common/error.h"
@@ -106,14 +106,14 @@ void RunProcesses(const fs::path& binary, const std::vector<ProcessTask>& tasks,
 }
 
 std::string LastLogLine(const fs::path& log) {
-  std::string text;
-  try {
-    text = ReadFile(log, 1 << 20);
-  } catch (const Error&) {
-    return "the run left no log";
-  }
+  // The end of the log only: a long run's log (a rerun appends to it) is not read whole.
+  constexpr std::streamoff kTailBytes = 64 << 10;
+  std::ifstream in(log, std::ios::binary);
+  if (!in) return "the run left no log";
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(std::max<std::streamoff>(0, size - kTailBytes));
   std::string last, line;
-  std::istringstream in(text);
   while (std::getline(in, line))
     if (!line.empty() && line.find('\r') == std::string::npos) last = line;
   return last.empty() ? "the run failed without a message" : last;
