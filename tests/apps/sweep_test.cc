@@ -184,6 +184,27 @@ TEST(SweepRun, ASweepKilledAndResumedGivesTheSameCsvAndRunsNothingTwice) {
   EXPECT_LE(total_attempts, 6 + 1) << "at most the one run the kill cut short ran twice";
 }
 
+// A run that fails (here its method's model file is missing: found when the run builds its
+// methods, after the scenario parsed) is said so: exit 1, the run's own last line in the
+// summary and in its CSV row, the row without values.
+TEST(SweepRun, AFailedRunIsNamedWithItsOwnMessage) {
+  const fs::path sweep = Write("fails.yaml",
+                               "name: fails\nscenario: configs/ktp_still.yaml\nframes: 2\n"
+                               "axes:\n  - key: perception.pcl_people.model_path\n    values: [models/missing.yaml]\n");
+  const fs::path out = Scratch("fails");
+  const auto r = Crowdbench("sweep " + sweep.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("1 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("c00_seed"), std::string::npos) << r.out;
+  const auto rows = ReadCsv(out / "sweep.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  const std::string status = rows[1][Column(rows[0], "status")];
+  EXPECT_NE(status.find("failed: crowdbench: error: perception.pcl_people.model_path: cannot read models/missing.yaml"),
+            std::string::npos)
+      << status;
+  EXPECT_EQ(rows[0].size(), 4u) << "no run gave a value: cell, axis, seed, status";
+}
+
 TEST(SweepLoad, BadSweepsGetOneLineAndRunNothing) {
   const fs::path out = Scratch("never");
   const auto expect_one_line = [&](const std::string& yaml, const std::string& expected, const std::string& flags = "") {
